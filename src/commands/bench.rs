@@ -1,0 +1,99 @@
+//! `dcone bench eval`: median times of energy+gradient and of one
+//! Hessian-vector product, optionally against LAMMPS' force evaluation of
+//! the same configuration measured in the same run.
+use super::cli::BenchEvalArgs;
+use super::export::export;
+use super::load_model;
+use crate::io::lammps_run::{loop_time, run_lmp};
+use crate::io::{lammps_script, write_atomic};
+use crate::rng::SplitMix64;
+use crate::scene::Scene;
+use serde::Serialize;
+use std::time::Instant;
+
+#[derive(Serialize)]
+pub struct BenchEvalReport {
+    pub n_vertices: usize,
+    pub threads: usize,
+    pub repeat: usize,
+    pub energy_gradient_ms: f64,
+    pub hvp_ms: f64,
+    pub energy_ms: f64,
+    /// Sheet-sheet pairs within the cutoff at this configuration.
+    pub n_contacts: usize,
+    /// LAMMPS time per force evaluation (`run N` / N), when `--lammps`.
+    pub lammps_ms: Option<f64>,
+    /// lammps_ms / energy_gradient_ms.
+    pub speedup_vs_lammps: Option<f64>,
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(|a, b| a.total_cmp(b));
+    v[v.len() / 2]
+}
+
+fn time_ms(repeat: usize, mut f: impl FnMut()) -> f64 {
+    f(); // warm-up
+    median(
+        (0..repeat.max(1))
+            .map(|_| {
+                let t = Instant::now();
+                f();
+                t.elapsed().as_secs_f64() * 1e3
+            })
+            .collect(),
+    )
+}
+
+pub fn run_eval(a: BenchEvalArgs) -> anyhow::Result<()> {
+    let (model, x) = load_model(&a.config.scene, a.config.lammps_data.as_deref(), a.config.force)?;
+    let n = x.len();
+    let mut g = vec![0.0; n];
+    let mut out = vec![0.0; n];
+    let mut rng = SplitMix64::new(3);
+    let v: Vec<f64> = (0..n).map(|_| rng.uniform_pm1()).collect();
+    let energy_gradient_ms = time_ms(a.repeat, || {
+        std::hint::black_box(model.energy_gradient(&x, &mut g));
+    });
+    let hvp_ms = time_ms(a.repeat, || model.hvp(&x, &v, &mut out));
+    let energy_ms = time_ms(a.repeat, || {
+        std::hint::black_box(model.energy(&x));
+    });
+    let n_contacts =
+        model.term(crate::energy::TermKind::SelfAvoid).and_then(|t| t.pair_stats(&x)).map_or(0, |s| s.2);
+    let mut lammps_ms = None;
+    if a.lammps {
+        let dir = std::env::temp_dir().join(format!("dcone-bench-{}", std::process::id()));
+        let scene = Scene::from_file(&a.config.scene)?;
+        export(&scene, &model, &x, &dir, "dcone bench")?;
+        let steps = a.repeat.max(1);
+        write_atomic(&dir.join("in.bench"), &lammps_script::bench_script(steps))?;
+        let log = run_lmp(&dir, "in.bench")?;
+        let secs = loop_time(&log).ok_or_else(|| anyhow::anyhow!("no `Loop time` in {}/log.lammps", dir.display()))?;
+        lammps_ms = Some(secs * 1e3 / steps as f64);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+    let r = BenchEvalReport {
+        n_vertices: model.n_vertices(),
+        threads: rayon::current_num_threads(),
+        repeat: a.repeat,
+        energy_gradient_ms,
+        hvp_ms,
+        energy_ms,
+        n_contacts,
+        lammps_ms,
+        speedup_vs_lammps: lammps_ms.map(|l| l / energy_gradient_ms),
+    };
+    if a.json {
+        println!("{}", serde_json::to_string(&r)?);
+    } else {
+        println!(
+            "{} vertices, {} threads, {} contacts: energy+gradient {:.3} ms, hvp {:.3} ms, energy {:.3} ms (medians of {})",
+            r.n_vertices, r.threads, r.n_contacts, r.energy_gradient_ms, r.hvp_ms, r.energy_ms, r.repeat
+        );
+        if let (Some(l), Some(s)) = (r.lammps_ms, r.speedup_vs_lammps) {
+            println!("LAMMPS force evaluation {l:.3} ms per step: dcone is {s:.2}x faster");
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,83 @@
+//! clap definitions: one variant per subcommand.
+use clap::{Args, Parser, Subcommand};
+use std::path::PathBuf;
+
+#[derive(Parser, Debug)]
+#[command(name = "dcone", version, about = "Quasi-static solver for a self-avoiding elastic sheet pulled through a hole")]
+pub struct Cli {
+    /// Worker threads (default: all cores; results are identical for any count).
+    #[arg(long, global = true)]
+    pub threads: Option<usize>,
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Energies per term, total, largest force and counts at one configuration.
+    Eval(EvalArgs),
+    /// Write a LAMMPS data file and input scripts that define the same model.
+    ExportLammps(ExportArgs),
+    /// Benchmarks.
+    Bench {
+        #[command(subcommand)]
+        what: BenchCommand,
+    },
+}
+
+#[derive(Subcommand, Debug)]
+pub enum BenchCommand {
+    /// Time energy+gradient and one Hessian-vector product.
+    Eval(BenchEvalArgs),
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct ConfigArgs {
+    /// Scene file (TOML), e.g. problems/quickstart.toml.
+    pub scene: PathBuf,
+    /// Take topology and positions from this LAMMPS data file instead of the
+    /// scene's mesh (physical parameters still come from the scene).
+    #[arg(long)]
+    pub lammps_data: Option<PathBuf>,
+    /// Tip force F along -z (overrides the scene's load.force).
+    #[arg(long, allow_hyphen_values = true)]
+    pub force: Option<f64>,
+}
+
+#[derive(Args, Debug)]
+pub struct EvalArgs {
+    #[command(flatten)]
+    pub config: ConfigArgs,
+    /// Print exactly one JSON object on stdout.
+    #[arg(long)]
+    pub json: bool,
+    /// Write `id fx fy fz` per sheet vertex (force of the elastic and contact
+    /// terms, tip load excluded) to this file.
+    #[arg(long)]
+    pub forces: Option<PathBuf>,
+}
+
+#[derive(Args, Debug)]
+pub struct ExportArgs {
+    #[command(flatten)]
+    pub config: ConfigArgs,
+    /// Output directory (created if missing).
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+#[derive(Args, Debug)]
+pub struct BenchEvalArgs {
+    #[command(flatten)]
+    pub config: ConfigArgs,
+    /// Timed repetitions (after one warm-up).
+    #[arg(long, default_value_t = 20)]
+    pub repeat: usize,
+    /// Print exactly one JSON object on stdout.
+    #[arg(long)]
+    pub json: bool,
+    /// Also time LAMMPS' force evaluation of the same configuration (`run N`
+    /// with no integrator) in the same run.
+    #[arg(long)]
+    pub lammps: bool,
+}

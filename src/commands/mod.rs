@@ -1,0 +1,42 @@
+//! The command-line interface: one module per subcommand. `anyhow` only here.
+pub mod bench;
+pub mod cli;
+pub mod eval;
+pub mod export;
+
+use crate::io::lammps_data::LammpsData;
+use crate::model::Model;
+use crate::scene::{build_model, build_model_from_lammps, Scene};
+use anyhow::Context;
+use cli::{BenchCommand, Cli, Command};
+use std::path::Path;
+
+pub fn run(cli: Cli) -> anyhow::Result<()> {
+    if let Some(n) = cli.threads {
+        rayon::ThreadPoolBuilder::new().num_threads(n).build_global().context("setting the thread count")?;
+    }
+    match cli.command {
+        Command::Eval(a) => eval::run(a),
+        Command::ExportLammps(a) => export::run(a),
+        Command::Bench { what: BenchCommand::Eval(a) } => bench::run_eval(a),
+    }
+}
+
+/// The model of a scene, on its own mesh or on a LAMMPS data file's
+/// configuration; returns the model and the coordinates to evaluate.
+pub fn load_model(scene_path: &Path, lammps_data: Option<&Path>, force: Option<f64>) -> anyhow::Result<(Model, Vec<f64>)> {
+    let scene = Scene::from_file(scene_path)?;
+    let mut model = match lammps_data {
+        Some(p) => build_model_from_lammps(&scene, &LammpsData::read(p)?)?,
+        None => build_model(&scene),
+    };
+    if let Some(f) = force {
+        if !f.is_finite() {
+            return Err(crate::Error::invalid("--force", f, "a finite number").into());
+        }
+        model.set_force(f);
+    }
+    let x = model.mesh.positions.clone();
+    model.check_finite(&x)?;
+    Ok((model, x))
+}

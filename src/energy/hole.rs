@@ -1,0 +1,113 @@
+//! The hole as a discrete ring: WCA between every sheet vertex and every
+//! fixed ring vertex (the paper's model: spacing 0.05 d on a circle of radius
+//! `R_h` in the plane `z = 0`). The ring never moves, so its cell grid is
+//! built once.
+use super::parallel;
+use super::{push_block, Entry, Term, TermKind};
+use crate::geometry::radial::{PairDerivs, Wca};
+use crate::geometry::vec3::at;
+use crate::neighbor::cells::CellGrid;
+
+pub struct HoleRing {
+    pub wca: Wca,
+    /// Fixed ring vertex positions.
+    pub points: Vec<[f64; 3]>,
+    flat: Vec<f64>,
+    grid: CellGrid,
+}
+
+impl HoleRing {
+    pub fn new(points: Vec<[f64; 3]>, epsilon: f64, sigma: f64) -> Self {
+        let wca = Wca::new(epsilon, sigma);
+        let flat: Vec<f64> = points.iter().flatten().copied().collect();
+        let grid = CellGrid::new(&flat, wca.rc);
+        HoleRing { wca, points, flat, grid }
+    }
+
+    /// Calls `f(d, derivs)` for every ring vertex within the cutoff of `p`,
+    /// `d = p - ring vertex`.
+    #[inline]
+    fn contacts(&self, p: [f64; 3], mut f: impl FnMut([f64; 3], PairDerivs)) {
+        self.grid.for_each_near(p, |k| {
+            let q = at(&self.flat, k);
+            let d = [p[0] - q[0], p[1] - q[1], p[2] - q[2]];
+            if let Some(pd) = self.wca.eval(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) {
+                f(d, pd);
+            }
+        });
+    }
+
+    /// Total force of the ring on the sheet at `x` (minus the gradient sum).
+    pub fn force_on_sheet(&self, x: &[f64]) -> [f64; 3] {
+        let mut g = vec![0.0; x.len()];
+        self.energy_gradient(x, &mut g);
+        let mut f = [0.0; 3];
+        for c in g.chunks_exact(3) {
+            for a in 0..3 {
+                f[a] -= c[a];
+            }
+        }
+        f
+    }
+}
+
+impl Term for HoleRing {
+    fn kind(&self) -> TermKind {
+        TermKind::Hole
+    }
+
+    fn energy(&self, x: &[f64]) -> f64 {
+        parallel::sum(x.len() / 3, |i| {
+            let mut e = 0.0;
+            self.contacts(at(x, i), |_, p| e += p.e);
+            e
+        })
+    }
+
+    fn energy_gradient(&self, x: &[f64], grad: &mut [f64]) -> f64 {
+        parallel::per_vertex(grad, |i| {
+            let mut e = 0.0;
+            let mut g = [0.0; 3];
+            self.contacts(at(x, i), |d, p| {
+                e += p.e;
+                for a in 0..3 {
+                    g[a] += p.d1 * d[a];
+                }
+            });
+            (e, g)
+        })
+    }
+
+    fn hvp(&self, x: &[f64], v: &[f64], out: &mut [f64]) {
+        parallel::per_vertex_add(out, |i| {
+            let mut o = [0.0; 3];
+            let vi = at(v, i);
+            self.contacts(at(x, i), |d, p| {
+                let hv = p.block_times(d, vi);
+                for a in 0..3 {
+                    o[a] += hv[a];
+                }
+            });
+            o
+        });
+    }
+
+    fn hessian_triplets(&self, x: &[f64], out: &mut Vec<Entry>) {
+        parallel::triplets(x.len() / 3, out, |i, out| {
+            let mut m = [[0.0; 3]; 3];
+            let mut any = false;
+            self.contacts(at(x, i), |d, p| {
+                let b = p.block(d);
+                for r in 0..3 {
+                    for c in 0..3 {
+                        m[r][c] += b[r][c];
+                    }
+                }
+                any = true;
+            });
+            if any {
+                push_block(out, i, i, &m);
+            }
+        });
+    }
+}

@@ -1,0 +1,72 @@
+//! Deterministic parallel loops shared by the terms.
+//!
+//! Work is cut into chunks of a fixed size (independent of the thread count);
+//! each chunk is summed in order and the chunk sums are added sequentially.
+use super::Entry;
+use rayon::prelude::*;
+
+/// Vertices (or elements) per parallel chunk.
+pub const CHUNK: usize = 512;
+
+/// Sum of `f(i)` for `i < n`, bit-identical for any thread count.
+pub fn sum(n: usize, f: impl Fn(usize) -> f64 + Sync) -> f64 {
+    let n_chunks = n.div_ceil(CHUNK);
+    let parts: Vec<f64> = (0..n_chunks)
+        .into_par_iter()
+        .map(|c| (c * CHUNK..((c + 1) * CHUNK).min(n)).map(&f).sum())
+        .collect();
+    parts.iter().sum()
+}
+
+/// For each vertex `i` (in parallel), `f(i)` returns an energy share and a
+/// gradient share; the gradient is added to `grad[3i..3i+3]` and the energy
+/// shares are summed deterministically.
+pub fn per_vertex(grad: &mut [f64], f: impl Fn(usize) -> (f64, [f64; 3]) + Sync) -> f64 {
+    let parts: Vec<f64> = grad
+        .par_chunks_mut(3 * CHUNK)
+        .enumerate()
+        .map(|(c, gs)| {
+            let mut e = 0.0;
+            for (k, g) in gs.chunks_exact_mut(3).enumerate() {
+                let (ei, gi) = f(c * CHUNK + k);
+                e += ei;
+                g[0] += gi[0];
+                g[1] += gi[1];
+                g[2] += gi[2];
+            }
+            e
+        })
+        .collect();
+    parts.iter().sum()
+}
+
+/// For each vertex `i` (in parallel) adds `f(i)` to `out[3i..3i+3]`.
+pub fn per_vertex_add(out: &mut [f64], f: impl Fn(usize) -> [f64; 3] + Sync) {
+    out.par_chunks_mut(3 * CHUNK).enumerate().for_each(|(c, os)| {
+        for (k, o) in os.chunks_exact_mut(3).enumerate() {
+            let v = f(c * CHUNK + k);
+            o[0] += v[0];
+            o[1] += v[1];
+            o[2] += v[2];
+        }
+    });
+}
+
+/// Collects the triplets that `f(i, out)` appends for each `i < n`, in order.
+pub fn triplets(n: usize, out: &mut Vec<Entry>, f: impl Fn(usize, &mut Vec<Entry>) + Sync) {
+    let n_chunks = n.div_ceil(CHUNK);
+    let parts: Vec<Vec<Entry>> = (0..n_chunks)
+        .into_par_iter()
+        .map(|c| {
+            let mut v = Vec::new();
+            for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
+                f(i, &mut v);
+            }
+            v
+        })
+        .collect();
+    out.reserve(parts.iter().map(|p| p.len()).sum());
+    for p in parts {
+        out.extend(p);
+    }
+}

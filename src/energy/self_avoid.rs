@@ -1,0 +1,159 @@
+//! Self-avoidance: the WCA potential between every pair of sheet vertices
+//! that are not directly bonded (LAMMPS `pair_style lj/cut 2^(1/6) sigma`,
+//! `pair_modify shift yes`, `special_bonds lj 0.0 1.0 1.0`).
+//!
+//! Pairs come from a [`VerletList`] that the term keeps valid itself: every
+//! evaluation first checks the rebuild rule and rebuilds when needed, so a
+//! caller can never evaluate with a stale list.
+use super::parallel;
+use super::{push_block, Entry, Term, TermKind};
+use crate::csr::Csr;
+use crate::geometry::radial::Wca;
+use crate::geometry::vec3::at;
+use crate::neighbor::VerletList;
+use std::sync::RwLock;
+
+pub struct SelfAvoid {
+    pub wca: Wca,
+    /// Bonded partners of each vertex (sorted): never interact.
+    excluded: Csr<usize>,
+    list: RwLock<VerletList>,
+}
+
+impl SelfAvoid {
+    pub fn new(n_vertices: usize, bonds: &[[usize; 2]], epsilon: f64, sigma: f64, skin: f64) -> Self {
+        let mut rows = vec![Vec::new(); n_vertices];
+        for b in bonds {
+            rows[b[0]].push(b[1]);
+            rows[b[1]].push(b[0]);
+        }
+        for r in &mut rows {
+            r.sort_unstable();
+        }
+        let wca = Wca::new(epsilon, sigma);
+        SelfAvoid { wca, excluded: Csr::from_rows(rows), list: RwLock::new(VerletList::new(wca.rc, skin)) }
+    }
+
+    /// Runs `f` with a neighbour list valid at `x`.
+    fn with_list<R>(&self, x: &[f64], f: impl FnOnce(&VerletList) -> R) -> R {
+        {
+            let list = self.list.read().expect("neighbour list lock");
+            if !list.is_stale(x) {
+                return f(&list);
+            }
+        }
+        let mut list = self.list.write().expect("neighbour list lock");
+        if list.is_stale(x) {
+            list.build(x, &self.excluded);
+        }
+        f(&list)
+    }
+
+    /// (number of list builds, pairs in the list, pairs within the cutoff) at `x`.
+    pub fn stats(&self, x: &[f64]) -> (usize, usize, usize) {
+        self.with_list(x, |list| {
+            let within = parallel::sum(x.len() / 3, |i| {
+                let p = at(x, i);
+                list.neighbors
+                    .row(i)
+                    .iter()
+                    .filter(|&&j| {
+                        let q = at(x, j);
+                        let d = [p[0] - q[0], p[1] - q[1], p[2] - q[2]];
+                        d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < self.wca.rc2
+                    })
+                    .count() as f64
+            });
+            (list.builds, list.n_pairs(), (within / 2.0) as usize)
+        })
+    }
+
+    #[inline(always)]
+    fn sep(x: &[f64], i: usize, j: usize) -> ([f64; 3], f64) {
+        let (p, q) = (at(x, i), at(x, j));
+        let d = [p[0] - q[0], p[1] - q[1], p[2] - q[2]];
+        (d, d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
+    }
+}
+
+impl Term for SelfAvoid {
+    fn kind(&self) -> TermKind {
+        TermKind::SelfAvoid
+    }
+
+    fn energy(&self, x: &[f64]) -> f64 {
+        self.with_list(x, |list| {
+            0.5 * parallel::sum(x.len() / 3, |i| {
+                list.neighbors.row(i).iter().filter_map(|&j| self.wca.eval(Self::sep(x, i, j).1)).map(|p| p.e).sum()
+            })
+        })
+    }
+
+    fn energy_gradient(&self, x: &[f64], grad: &mut [f64]) -> f64 {
+        self.with_list(x, |list| {
+            0.5 * parallel::per_vertex(grad, |i| {
+                let mut e = 0.0;
+                let mut g = [0.0; 3];
+                for &j in list.neighbors.row(i) {
+                    let (d, r2) = Self::sep(x, i, j);
+                    if let Some(p) = self.wca.eval(r2) {
+                        e += p.e;
+                        for a in 0..3 {
+                            g[a] += p.d1 * d[a];
+                        }
+                    }
+                }
+                (e, g)
+            })
+        })
+    }
+
+    fn hvp(&self, x: &[f64], v: &[f64], out: &mut [f64]) {
+        self.with_list(x, |list| {
+            parallel::per_vertex_add(out, |i| {
+                let mut o = [0.0; 3];
+                let vi = at(v, i);
+                for &j in list.neighbors.row(i) {
+                    let (d, r2) = Self::sep(x, i, j);
+                    if let Some(p) = self.wca.eval(r2) {
+                        let vj = at(v, j);
+                        let hv = p.block_times(d, [vi[0] - vj[0], vi[1] - vj[1], vi[2] - vj[2]]);
+                        for a in 0..3 {
+                            o[a] += hv[a];
+                        }
+                    }
+                }
+                o
+            })
+        })
+    }
+
+    fn pair_stats(&self, x: &[f64]) -> Option<(usize, usize, usize)> {
+        Some(self.stats(x))
+    }
+
+    fn hessian_triplets(&self, x: &[f64], out: &mut Vec<Entry>) {
+        self.with_list(x, |list| {
+            parallel::triplets(x.len() / 3, out, |i, out| {
+                let mut diag = [[0.0; 3]; 3];
+                let mut any = false;
+                for &j in list.neighbors.row(i) {
+                    let (d, r2) = Self::sep(x, i, j);
+                    if let Some(p) = self.wca.eval(r2) {
+                        let m = p.block(d);
+                        push_block(out, i, j, &m.map(|r| r.map(|v| -v)));
+                        for a in 0..3 {
+                            for b in 0..3 {
+                                diag[a][b] += m[a][b];
+                            }
+                        }
+                        any = true;
+                    }
+                }
+                if any {
+                    push_block(out, i, i, &diag);
+                }
+            })
+        })
+    }
+}

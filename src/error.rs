@@ -1,0 +1,39 @@
+//! The library's error type.
+use std::path::PathBuf;
+
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A parameter outside its allowed range.
+    #[error("invalid value for `{field}`: {value} (allowed: {allowed})")]
+    InvalidParameter { field: String, value: String, allowed: String },
+    /// A file that could not be read or written.
+    #[error("{path}: {source}")]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// A scene file that is not valid TOML or has unknown or mistyped keys.
+    #[error("scene {path}: {message}")]
+    Scene { path: PathBuf, message: String },
+    /// A malformed LAMMPS data file.
+    #[error("LAMMPS data file {path}, line {line}: {message}")]
+    LammpsData { path: PathBuf, line: usize, message: String },
+    /// Positions that are not finite numbers.
+    #[error("non-finite coordinate {value} at vertex {vertex} (id {id}), component {component}")]
+    NonFinite { vertex: usize, id: usize, component: char, value: f64 },
+    /// An external program (LAMMPS) that failed.
+    #[error("{program}: {message}")]
+    External { program: String, message: String },
+}
+
+pub type Result<T> = std::result::Result<T, Error>;
+
+impl Error {
+    pub fn invalid(field: &str, value: impl std::fmt::Display, allowed: impl Into<String>) -> Self {
+        Error::InvalidParameter { field: field.to_string(), value: value.to_string(), allowed: allowed.into() }
+    }
+    pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+        Error::Io { path: path.into(), source }
+    }
+}

@@ -1,0 +1,90 @@
+//! Running `lmp` on an exported directory and reading back what it printed.
+use crate::error::{Error, Result};
+use std::collections::HashMap;
+use std::path::Path;
+use std::process::Command;
+
+/// The name of the LAMMPS binary (`DCONE_LMP` overrides `lmp`).
+pub fn lmp_binary() -> String {
+    std::env::var("DCONE_LMP").unwrap_or_else(|_| "lmp".to_string())
+}
+
+/// True when the LAMMPS binary can be started.
+pub fn lmp_available() -> bool {
+    Command::new(lmp_binary()).arg("-h").output().map(|o| o.status.success()).unwrap_or(false)
+}
+
+/// Runs `lmp -in script` in `dir` on one rank; returns the log text.
+pub fn run_lmp(dir: &Path, script: &str) -> Result<String> {
+    let out = Command::new(lmp_binary())
+        .args(["-in", script, "-log", "log.lammps", "-screen", "none", "-nocite"])
+        .current_dir(dir)
+        .env("OMP_NUM_THREADS", "1")
+        .output()
+        .map_err(|e| Error::External {
+            program: lmp_binary(),
+            message: format!("cannot start ({e}); install LAMMPS (Debian: apt-get install lammps) or set DCONE_LMP"),
+        })?;
+    let log = std::fs::read_to_string(dir.join("log.lammps")).unwrap_or_default();
+    if !out.status.success() || log.contains("ERROR") {
+        let tail: Vec<&str> = log.lines().rev().take(8).collect();
+        return Err(Error::External {
+            program: lmp_binary(),
+            message: format!("{} failed in {}: {}", script, dir.display(), tail.into_iter().rev().collect::<Vec<_>>().join(" | ")),
+        });
+    }
+    Ok(log)
+}
+
+/// The last thermo row of a log, keyed by the column names of its header.
+pub fn last_thermo(log: &str) -> HashMap<String, f64> {
+    let mut header: Vec<String> = Vec::new();
+    let mut row = HashMap::new();
+    let mut in_block = false;
+    for line in log.lines() {
+        let t: Vec<&str> = line.split_whitespace().collect();
+        if t.first() == Some(&"Step") {
+            header = t.iter().map(|s| s.to_string()).collect();
+            in_block = true;
+            continue;
+        }
+        if in_block {
+            if t.len() == header.len() && t.iter().all(|v| v.parse::<f64>().is_ok()) {
+                row = header.iter().cloned().zip(t.iter().map(|v| v.parse().expect("number"))).collect();
+            } else {
+                in_block = false;
+            }
+        }
+    }
+    row
+}
+
+/// The loop time (seconds) of the last run in a log.
+pub fn loop_time(log: &str) -> Option<f64> {
+    log.lines().filter(|l| l.starts_with("Loop time of")).last()?.split_whitespace().nth(3)?.parse().ok()
+}
+
+/// A LAMMPS dump `id type x y z fx fy fz`: id -> (position, force).
+pub fn read_force_dump(path: &Path) -> Result<HashMap<usize, ([f64; 3], [f64; 3])>> {
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let mut out = HashMap::new();
+    let mut in_atoms = false;
+    for line in text.lines() {
+        if line.starts_with("ITEM: ATOMS") {
+            in_atoms = true;
+            out.clear();
+            continue;
+        }
+        if line.starts_with("ITEM:") {
+            in_atoms = false;
+            continue;
+        }
+        if in_atoms {
+            let v: Vec<f64> = line.split_whitespace().filter_map(|t| t.parse().ok()).collect();
+            if v.len() >= 8 {
+                out.insert(v[0] as usize, ([v[2], v[3], v[4]], [v[5], v[6], v[7]]));
+            }
+        }
+    }
+    Ok(out)
+}

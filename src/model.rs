@@ -1,0 +1,151 @@
+//! The objective: the sheet's energy terms, its fixed vertices and the load.
+use crate::energy::load::Load;
+use crate::energy::{Entry, Term, TermKind};
+use crate::error::{Error, Result};
+use crate::mesh::Mesh;
+use faer::sparse::SparseColMat;
+use serde::Serialize;
+
+/// The total energy of the sheet as a function of its `3 n` coordinates.
+pub struct Model {
+    pub mesh: Mesh,
+    /// The terms the scene switched on, in a fixed order.
+    pub terms: Vec<Box<dyn Term>>,
+    /// The tip load `F z_tip` (F > 0 pulls towards -z).
+    pub load: Load,
+    /// Fixed ring vertices (for export; the hole term holds its own copy).
+    pub ring: Vec<[f64; 3]>,
+}
+
+/// Energies per term at one configuration.
+#[derive(Clone, Debug, Default, Serialize, PartialEq)]
+pub struct Energies {
+    pub stretch: f64,
+    pub bend: f64,
+    pub self_avoid: f64,
+    pub hole: f64,
+    pub load: f64,
+    pub total: f64,
+}
+
+impl Energies {
+    pub fn get(&self, k: TermKind) -> f64 {
+        match k {
+            TermKind::Stretch => self.stretch,
+            TermKind::Bend => self.bend,
+            TermKind::SelfAvoid => self.self_avoid,
+            TermKind::Hole => self.hole,
+            TermKind::Load => self.load,
+        }
+    }
+    fn slot(&mut self, k: TermKind) -> &mut f64 {
+        match k {
+            TermKind::Stretch => &mut self.stretch,
+            TermKind::Bend => &mut self.bend,
+            TermKind::SelfAvoid => &mut self.self_avoid,
+            TermKind::Hole => &mut self.hole,
+            TermKind::Load => &mut self.load,
+        }
+    }
+}
+
+impl Model {
+    pub fn n_vertices(&self) -> usize {
+        self.mesh.n_vertices()
+    }
+    pub fn n_dof(&self) -> usize {
+        3 * self.n_vertices()
+    }
+    pub fn tip(&self) -> usize {
+        self.mesh.tip
+    }
+    pub fn set_force(&mut self, force: f64) {
+        self.load.force = force;
+    }
+    pub fn has(&self, kind: TermKind) -> bool {
+        self.terms.iter().any(|t| t.kind() == kind)
+    }
+    pub fn term(&self, kind: TermKind) -> Option<&dyn Term> {
+        self.terms.iter().find(|t| t.kind() == kind).map(|b| b.as_ref())
+    }
+
+    /// Rejects coordinates that are NaN or infinite, naming the vertex.
+    pub fn check_finite(&self, x: &[f64]) -> Result<()> {
+        match x.iter().position(|v| !v.is_finite()) {
+            None => Ok(()),
+            Some(k) => Err(Error::NonFinite {
+                vertex: k / 3,
+                id: self.mesh.ids.get(k / 3).copied().unwrap_or(k / 3 + 1),
+                component: ['x', 'y', 'z'][k % 3],
+                value: x[k],
+            }),
+        }
+    }
+
+    pub fn energy(&self, x: &[f64]) -> f64 {
+        self.terms.iter().map(|t| t.energy(x)).sum::<f64>() + self.load.energy(x)
+    }
+
+    /// Total energy; `grad` is overwritten with its gradient.
+    pub fn energy_gradient(&self, x: &[f64], grad: &mut [f64]) -> f64 {
+        grad.iter_mut().for_each(|g| *g = 0.0);
+        let mut e = 0.0;
+        for t in &self.terms {
+            e += t.energy_gradient(x, grad);
+        }
+        e + self.load.energy_gradient(x, grad)
+    }
+
+    /// `out` is overwritten with the Hessian at `x` times `v` (exact).
+    pub fn hvp(&self, x: &[f64], v: &[f64], out: &mut [f64]) {
+        out.iter_mut().for_each(|o| *o = 0.0);
+        for t in &self.terms {
+            t.hvp(x, v, out);
+        }
+    }
+
+    /// The assembled sparse Hessian (full, symmetric).
+    pub fn hessian(&self, x: &[f64]) -> SparseColMat<usize, f64> {
+        let mut trip: Vec<Entry> = Vec::new();
+        for t in &self.terms {
+            t.hessian_triplets(x, &mut trip);
+        }
+        let n = self.n_dof();
+        SparseColMat::try_new_from_triplets(n, n, &trip).expect("Hessian triplets are in range")
+    }
+
+    /// Energies of every term; with `grad`, also the gradient of the elastic
+    /// and contact terms alone (the tip load excluded, as LAMMPS' `run 0`).
+    pub fn energies(&self, x: &[f64], grad: Option<&mut [f64]>) -> Energies {
+        let mut e = Energies::default();
+        match grad {
+            Some(g) => {
+                g.iter_mut().for_each(|v| *v = 0.0);
+                for t in &self.terms {
+                    *e.slot(t.kind()) += t.energy_gradient(x, g);
+                }
+            }
+            None => {
+                for t in &self.terms {
+                    *e.slot(t.kind()) += t.energy(x);
+                }
+            }
+        }
+        e.load = self.load.energy(x);
+        e.total = e.stretch + e.bend + e.self_avoid + e.hole + e.load;
+        e
+    }
+}
+
+/// `y = A x` for a sparse column matrix.
+pub fn sparse_matvec(a: &SparseColMat<usize, f64>, x: &[f64]) -> Vec<f64> {
+    let mut y = vec![0.0; a.nrows()];
+    let s = a.symbolic();
+    let (cp, ri, val) = (s.col_ptr(), s.row_idx(), a.val());
+    for c in 0..a.ncols() {
+        for k in cp[c]..cp[c + 1] {
+            y[ri[k]] += val[k] * x[c];
+        }
+    }
+    y
+}

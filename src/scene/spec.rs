@@ -1,0 +1,192 @@
+//! The serde structure of a scene file. Units: lengths in sigma, energies
+//! in epsilon, forces in epsilon/sigma (Lennard-Jones units, MODEL.md).
+use serde::{Deserialize, Serialize};
+
+/// `2^(1/6)`: the lattice spacing and WCA cutoff in units of sigma.
+pub const TWO_SIXTH: f64 = 1.122_462_048_309_373;
+
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    pub sheet: SheetSpec,
+    #[serde(default)]
+    pub initial: InitialSpec,
+    /// `1/2 k (r - r0)^2` per bond; absent = off.
+    pub stretch: Option<StretchSpec>,
+    /// `J (1 + cos phi)` per hinge; absent = off.
+    pub bend: Option<BendSpec>,
+    /// WCA between non-bonded sheet vertices; absent = off.
+    pub self_avoid: Option<SelfAvoidSpec>,
+    /// The hole's ring; absent = off.
+    pub hole: Option<HoleSpec>,
+    #[serde(default)]
+    pub load: LoadSpec,
+}
+
+#[derive(Copy, Clone, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum Shape {
+    Disk,
+    Cone,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SheetSpec {
+    /// `disk` or `cone`.
+    #[serde(default = "default_shape")]
+    pub shape: Shape,
+    /// Sheet radius R (sigma); for a cone, the generator length.
+    pub radius: f64,
+    /// Lattice spacing d (sigma), the bonds' rest length.
+    #[serde(default = "default_spacing")]
+    pub spacing: f64,
+    /// Cone only: the deficit angle (degrees) of the removed sector.
+    pub deficit_deg: Option<f64>,
+}
+
+#[derive(Copy, Clone, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum InitialShape {
+    /// Flat at height z0 (a cone sheet starts as its embedded cone, apex at z0).
+    Flat,
+    /// The half x > 0 folded over the half x < 0 (a contact-rich test state).
+    Fold,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct InitialSpec {
+    #[serde(default = "default_initial_shape")]
+    pub shape: InitialShape,
+    /// Height of the flat sheet (or of the cone's apex) above the ring plane.
+    #[serde(default = "default_spacing")]
+    pub z0: f64,
+    /// Amplitude (sigma) of uniform noise on every coordinate (the tip keeps
+    /// x = y = 0); 0 = none.
+    #[serde(default)]
+    pub noise: f64,
+    /// Seed of the noise.
+    #[serde(default = "default_seed")]
+    pub seed: u64,
+    /// Fold only: radius of the half cylinder joining the layers (gap 2 r).
+    #[serde(default = "default_fold_radius")]
+    pub fold_radius: f64,
+}
+
+impl Default for InitialSpec {
+    fn default() -> Self {
+        InitialSpec {
+            shape: InitialShape::Flat,
+            z0: TWO_SIXTH,
+            noise: 0.0,
+            seed: 1,
+            fold_radius: default_fold_radius(),
+        }
+    }
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct StretchSpec {
+    /// Spring constant k (epsilon/sigma^2).
+    pub k: f64,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct BendSpec {
+    /// Hinge stiffness J (epsilon).
+    #[serde(rename = "J")]
+    pub j: f64,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SelfAvoidSpec {
+    /// WCA energy (epsilon).
+    #[serde(default = "default_wca_epsilon")]
+    pub epsilon: f64,
+    /// WCA length (sigma); cutoff 2^(1/6) sigma.
+    #[serde(default = "one")]
+    pub sigma: f64,
+    /// Verlet skin (sigma): the list holds pairs within cutoff + skin and is
+    /// rebuilt when a vertex has moved more than skin / 2.
+    #[serde(default = "default_skin")]
+    pub skin: f64,
+}
+
+#[derive(Copy, Clone, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum HoleModel {
+    /// Fixed ring vertices at spacing `spacing` (the paper's model).
+    Discrete,
+    /// The same WCA integrated along the circle with the same line density.
+    Smooth,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct HoleSpec {
+    /// Hole radius R_h (sigma).
+    pub radius: f64,
+    #[serde(default = "default_hole_model")]
+    pub model: HoleModel,
+    /// Ring vertex spacing (sigma); default 0.05 d.
+    pub spacing: Option<f64>,
+    /// WCA energy (epsilon).
+    #[serde(default = "default_wca_epsilon")]
+    pub epsilon: f64,
+    /// WCA length (sigma).
+    #[serde(default = "one")]
+    pub sigma: f64,
+    /// Smooth ring only: Gauss-Legendre points on the contact arc.
+    #[serde(default = "default_quadrature")]
+    pub quadrature: usize,
+}
+
+#[derive(Clone, Debug, Default, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct LoadSpec {
+    /// Tip force F (epsilon/sigma) along -z; energy F z_tip.
+    #[serde(default)]
+    pub force: f64,
+}
+
+fn default_shape() -> Shape {
+    Shape::Disk
+}
+fn default_spacing() -> f64 {
+    TWO_SIXTH
+}
+fn default_initial_shape() -> InitialShape {
+    InitialShape::Flat
+}
+fn default_seed() -> u64 {
+    1
+}
+fn default_fold_radius() -> f64 {
+    0.475
+}
+fn default_wca_epsilon() -> f64 {
+    100.0
+}
+fn one() -> f64 {
+    1.0
+}
+fn default_skin() -> f64 {
+    0.3
+}
+fn default_hole_model() -> HoleModel {
+    HoleModel::Discrete
+}
+fn default_quadrature() -> usize {
+    24
+}
+
+impl HoleSpec {
+    /// Ring spacing: the given one, or 0.05 d.
+    pub fn ring_spacing(&self, d: f64) -> f64 {
+        self.spacing.unwrap_or(0.05 * d)
+    }
+}
