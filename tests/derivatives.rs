@@ -105,7 +105,7 @@ fn whole_model_small_sheets() {
 #[test]
 fn generated_cone_mesh() {
     // apex below the ring plane so that the cone passes through the ring
-    let sc = scene_with_hole("shape = \"cone\"\nradius = 12.0\ndeficit_deg = 135.0", "[initial]\nnoise = 0.02\nz0 = -5.0\n", 4.0);
+    let sc = scene_with_hole("shape = \"cone\"\nradius = 12.0\ndeficit_deg = 135.0", "[initial]\nnoise = 0.02\nz0 = -3.4\n", 4.0);
     let (model, x) = generated(&sc);
     assert!(model.energies(&x, None).hole > 0.0, "the cone must touch the ring");
     check_all_terms("cone R=12", &model, &x);
