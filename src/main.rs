@@ -7,3 +7,9 @@ fn main() {
         std::process::exit(2);
     }
 }
+
+// NOTE: the evaluation loops allocate large scratch vectors on every call;
+// mimalloc keeps freed pages for reuse where the system allocator returns
+// them to the kernel and faults them in again each time.
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;

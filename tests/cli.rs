@@ -107,8 +107,8 @@ fn missing_files_and_bad_data_are_reported() {
 fn every_shipped_scene_evaluates() {
     for entry in std::fs::read_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("problems")).unwrap() {
         let p = entry.unwrap().path();
-        if p.file_name().unwrap() == "paper.toml" {
-            continue; // 243,295 vertices: benchmarked, not tested
+        if p.is_dir() || p.file_name().unwrap() == "paper.toml" {
+            continue; // paper.toml and problems/bench: large sheets, benchmarked, not tested
         }
         let out = dcone(&["eval", p.to_str().unwrap(), "--json"]);
         assert!(out.status.success(), "{}: {}", p.display(), String::from_utf8_lossy(&out.stderr));

@@ -21,6 +21,8 @@ pub struct BenchEvalReport {
     pub energy_ms: f64,
     /// Sheet-sheet pairs within the cutoff at this configuration.
     pub n_contacts: usize,
+    /// Energy+gradient time of each term alone (ms, medians).
+    pub terms_ms: std::collections::BTreeMap<&'static str, f64>,
     /// LAMMPS time per force evaluation (`run N` / N), when `--lammps`.
     pub lammps_ms: Option<f64>,
     /// lammps_ms / energy_gradient_ms.
@@ -61,6 +63,12 @@ pub fn run_eval(a: BenchEvalArgs) -> anyhow::Result<()> {
     });
     let n_contacts =
         model.term(crate::energy::TermKind::SelfAvoid).and_then(|t| t.pair_stats(&x)).map_or(0, |s| s.2);
+    let mut terms_ms = std::collections::BTreeMap::new();
+    for t in &model.terms {
+        terms_ms.insert(t.kind().key(), time_ms(a.repeat, || {
+            std::hint::black_box(t.energy_gradient(&x, &mut g));
+        }));
+    }
     let mut lammps_ms = None;
     if a.lammps {
         let dir = std::env::temp_dir().join(format!("dcone-bench-{}", std::process::id()));
@@ -81,6 +89,7 @@ pub fn run_eval(a: BenchEvalArgs) -> anyhow::Result<()> {
         hvp_ms,
         energy_ms,
         n_contacts,
+        terms_ms,
         lammps_ms,
         speedup_vs_lammps: lammps_ms.map(|l| l / energy_gradient_ms),
     };
@@ -91,6 +100,8 @@ pub fn run_eval(a: BenchEvalArgs) -> anyhow::Result<()> {
             "{} vertices, {} threads, {} contacts: energy+gradient {:.3} ms, hvp {:.3} ms, energy {:.3} ms (medians of {})",
             r.n_vertices, r.threads, r.n_contacts, r.energy_gradient_ms, r.hvp_ms, r.energy_ms, r.repeat
         );
+        let parts: Vec<String> = r.terms_ms.iter().map(|(k, v)| format!("{k} {v:.3} ms")).collect();
+        println!("energy+gradient per term: {}", parts.join(", "));
         if let (Some(l), Some(s)) = (r.lammps_ms, r.speedup_vs_lammps) {
             println!("LAMMPS force evaluation {l:.3} ms per step: dcone is {s:.2}x faster");
         }

@@ -177,7 +177,7 @@ mod tests {
         let x0: f64 = 1.3;
         let x = Dual::new(Dual::new(x0, 1.0), Dual::new(1.0, 0.0));
         let f = x * x * x / x.sqrt() + x.cos();
-        let f2 = 0.75 * x0.powf(0.5) - x0.cos();
+        let f2 = 3.75 * x0.powf(0.5) - x0.cos();
         let f1 = 2.5 * x0.powf(1.5) - x0.sin();
         assert!((f.re.eps - f1).abs() < 1e-12);
         assert!((f.eps.re - f1).abs() < 1e-12);
