@@ -9,16 +9,18 @@
 //! `(i, j, k)`, `(l, k, j)` convention of [`crate::geometry::hinge`]. The
 //! gradient goes back the same way: `dE/dn_t` summed over the triangle's
 //! hinges, projected to `dE/da_t` (`a_t` the unnormalised normal), and
-//! `d(a_t . g)/dx_a = (x_b - x_c) x g` (cyclic) per corner. The three passes
+//! `d(a_t . g)/dx_a = (x_b - x_c) x g` (cyclic) per corner, added straight
+//! into the gradient in colour classes ([`Coloring`]). The passes
 //! are written over [`Real`], so the Hessian-vector product is the same code on
 //! dual numbers (exact). The assembled Hessian uses the per-hinge kernel.
+use super::coloring::Coloring;
 use super::parallel;
 use super::{push_block, Entry, Term, TermKind};
-use crate::csr::Csr;
 use crate::geometry::vec3::{at, cross, dot, scale, sub};
 use crate::geometry::{hinge, Dual, Real};
 use rayon::prelude::*;
 use std::collections::HashMap;
+use std::sync::Mutex;
 
 pub struct Bend {
     pub j: f64,
@@ -27,11 +29,20 @@ pub struct Bend {
     tris: Vec<[u32; 3]>,
     /// Per hinge: its two triangles and the sign `s`.
     hinge_tris: Vec<(u32, u32, f64)>,
-    /// Per triangle: `(other triangle, s)` for each hinge it belongs to.
-    tri_hinges: Csr<(u32, f64)>,
-    /// Per vertex: `(triangle, corner)` for each triangle it belongs to.
-    vert_tris: Csr<(u32, u8)>,
+    /// Per triangle: its (at most three) hinge partners, each the other
+    /// triangle's index with the sign `s` in the top bit; `NONE` if absent.
+    partners: Vec<[u32; 3]>,
+    /// Triangles in classes that share no vertex.
+    coloring: Coloring,
+    /// Reused normals buffer of the f64 passes (a fresh 32-byte-per-triangle
+    /// allocation each call costs page faults comparable to the work).
+    scratch: Mutex<Vec<([f64; 3], f64)>>,
 }
+
+/// No partner.
+const NONE: u32 = u32::MAX;
+/// Top bit of a partner: the hinge's sign `s` is -1.
+const NEGATIVE: u32 = 1 << 31;
 
 /// Orientation of `(a, b, c)` relative to the stored order `o` of the same set.
 fn orientation(o: [usize; 3], t: [usize; 3]) -> f64 {
@@ -62,74 +73,105 @@ impl Bend {
             let (t2, s2) = tri_of([l, k, jv]);
             hinge_tris.push((t1 as u32, t2 as u32, s1 * s2));
         }
+        // NOTE: number the triangles in vertex order, so that the passes walk
+        // positions and normals nearly sequentially (discovery order does not).
         let nt = tris.len();
-        let tri_hinges = Csr::from_pairs(
-            nt,
-            hinge_tris.iter().flat_map(|&(a, b, s)| [(a as usize, (b, s)), (b as usize, (a, s))]).collect::<Vec<_>>(),
-        );
-        let vert_tris = Csr::from_pairs(
-            n_vertices,
-            tris.iter().enumerate().flat_map(|(t, v)| (0..3).map(move |c| (v[c], (t as u32, c as u8)))).collect::<Vec<_>>(),
-        );
+        let mut perm: Vec<usize> = (0..nt).collect();
+        perm.sort_by_key(|&t| {
+            let mut k = tris[t];
+            k.sort_unstable();
+            k
+        });
+        let mut new_id = vec![0u32; nt];
+        for (new, &old) in perm.iter().enumerate() {
+            new_id[old] = new as u32;
+        }
+        let tris: Vec<[usize; 3]> = perm.iter().map(|&t| tris[t]).collect();
+        for h in &mut hinge_tris {
+            *h = (new_id[h.0 as usize], new_id[h.1 as usize], h.2);
+        }
+        let mut partners = vec![[NONE; 3]; nt];
+        for &(a, b, s) in &hinge_tris {
+            let flag = if s < 0.0 { NEGATIVE } else { 0 };
+            for (t, u) in [(a, b), (b, a)] {
+                let slot = partners[t as usize].iter_mut().find(|p| **p == NONE).expect("a triangle has at most three hinges");
+                *slot = u | flag;
+            }
+        }
+        let coloring = Coloring::new(n_vertices, &tris);
         let tris = tris.iter().map(|t| t.map(|v| v as u32)).collect();
-        Bend { j, hinges, tris, hinge_tris, tri_hinges, vert_tris }
+        Bend { j, hinges, tris, hinge_tris, partners, coloring, scratch: Mutex::new(Vec::new()) }
     }
 
     /// Pass 1: each triangle's unit normal and `1 / |a_t|`.
-    fn normals<T: Real>(&self, pos: &(impl Fn(usize) -> [T; 3] + Sync)) -> Vec<([T; 3], T)> {
-        self.tris
-            .par_iter()
-            .with_min_len(parallel::CHUNK)
-            .map(|t| {
-                let [a, b, c] = t.map(|v| pos(v as usize));
-                let n = cross(sub(b, a), sub(c, a));
+    fn normals<T: Real>(&self, pos: &(impl Fn(usize) -> [T; 3] + Sync), out: &mut Vec<([T; 3], T)>) {
+        out.resize(self.tris.len(), ([T::cst(0.0); 3], T::cst(0.0)));
+        out.par_chunks_mut(parallel::CHUNK).enumerate().for_each(|(c, chunk)| {
+            for (k, slot) in chunk.iter_mut().enumerate() {
+                let t = &self.tris[c * parallel::CHUNK + k];
+                let (a, b, cc) = (pos(t[0] as usize), pos(t[1] as usize), pos(t[2] as usize));
+                let n = cross(sub(b, a), sub(cc, a));
                 let inv = T::cst(1.0) / dot(n, n).sqrt();
-                (scale(n, inv), inv)
-            })
-            .collect()
+                *slot = (scale(n, inv), inv);
+            }
+        });
     }
 
-    /// Pass 2: `g_t = dE/da_t` per triangle, and its share of the energy
-    /// (each hinge split evenly between its two triangles).
-    fn tri_gradients<T: Real>(&self, nrm: &[([T; 3], T)]) -> Vec<([T; 3], T)> {
-        (0..self.tris.len())
-            .into_par_iter()
-            .with_min_len(parallel::CHUNK)
-            .map(|t| {
-                let (n, inv) = nrm[t];
-                let mut gsum = [T::cst(0.0); 3];
-                let mut cs = T::cst(0.0);
-                let mut count = 0.0;
-                for &(u, s) in self.tri_hinges.row(t) {
-                    let m = scale(nrm[u as usize].0, T::cst(s));
-                    cs += dot(n, m);
-                    count += 1.0;
-                    for a in 0..3 {
-                        gsum[a] -= m[a];
-                    }
-                }
-                // dE/dn = J gsum; dE/da = J inv (gsum - (n . gsum) n)
-                let ng = dot(n, gsum);
-                let g = [0, 1, 2].map(|a| (gsum[a] - ng * n[a]) * inv * self.j);
-                (g, (T::cst(count) - cs) * (0.5 * self.j))
-            })
-            .collect()
-    }
-
-    /// Pass 3: the gradient at vertex `i` from its triangles.
+    /// Pass 2, for one triangle: `g_t = dE/da_t` from the normals of its
+    /// hinge partners, and its share of the energy (each hinge split evenly
+    /// between its two triangles).
     #[inline(always)]
-    fn vertex<T: Real>(&self, pos: &impl Fn(usize) -> [T; 3], gt: &[([T; 3], T)], i: usize) -> [T; 3] {
-        let mut s = [T::cst(0.0); 3];
-        for &(t, c) in self.vert_tris.row(i) {
-            let tri = self.tris[t as usize];
-            let next = pos(tri[(c as usize + 1) % 3] as usize);
-            let prev = pos(tri[(c as usize + 2) % 3] as usize);
-            let d = cross(sub(next, prev), gt[t as usize].0);
+    fn tri_gradient<T: Real>(&self, nrm: &[([T; 3], T)], t: usize) -> ([T; 3], T) {
+        let (n, inv) = nrm[t];
+        let mut gsum = [T::cst(0.0); 3];
+        let mut cs = T::cst(0.0);
+        let mut count = 0.0;
+        for &p in &self.partners[t] {
+            if p == NONE {
+                continue;
+            }
+            let m = nrm[(p & !NEGATIVE) as usize].0;
+            let m = if p & NEGATIVE != 0 { scale(m, T::cst(-1.0)) } else { m };
+            cs += dot(n, m);
+            count += 1.0;
             for a in 0..3 {
-                s[a] += d[a];
+                gsum[a] -= m[a];
             }
         }
-        s
+        // dE/dn = J gsum; dE/da = J inv (gsum - (n . gsum) n)
+        let ng = dot(n, gsum);
+        let f = inv * self.j;
+        let g = [(gsum[0] - ng * n[0]) * f, (gsum[1] - ng * n[1]) * f, (gsum[2] - ng * n[2]) * f];
+        (g, (T::cst(count) - cs) * (0.5 * self.j))
+    }
+
+    /// Pass 3, for one triangle `(a, b, c)`: `d(a_t . g)/dx_a = (x_b - x_c) x g`
+    /// and cyclically; `emit(vertex, contribution)`.
+    #[inline(always)]
+    fn corners<T: Real>(&self, pos: &impl Fn(usize) -> [T; 3], t: usize, g: [T; 3], mut emit: impl FnMut(usize, [T; 3])) {
+        let tri = &self.tris[t];
+        let (ia, ib, ic) = (tri[0] as usize, tri[1] as usize, tri[2] as usize);
+        let (a, b, c) = (pos(ia), pos(ib), pos(ic));
+        emit(ia, cross(sub(b, c), g));
+        emit(ib, cross(sub(c, a), g));
+        emit(ic, cross(sub(a, b), g));
+    }
+
+    /// Passes 2 and 3 fused, triangle by triangle in colour classes.
+    fn scatter<T: Real>(
+        &self,
+        pos: &(impl Fn(usize) -> [T; 3] + Sync),
+        nrm: &mut Vec<([T; 3], T)>,
+        out: &mut [f64],
+        part: impl Fn(T) -> f64 + Sync,
+    ) -> f64 {
+        self.normals(pos, nrm);
+        let nrm = &*nrm;
+        self.coloring.scatter(out, |t, sink| {
+            let (g, e) = self.tri_gradient(nrm, t);
+            self.corners(pos, t, g, |v, d| sink.add(v, [part(d[0]), part(d[1]), part(d[2])]));
+            e.re()
+        })
     }
 }
 
@@ -139,7 +181,9 @@ impl Term for Bend {
     }
 
     fn energy(&self, x: &[f64]) -> f64 {
-        let nrm = self.normals(&|v| at(x, v));
+        let mut nrm = self.scratch.lock().expect("bend scratch");
+        self.normals(&|v| at(x, v), &mut nrm);
+        let nrm = &*nrm;
         parallel::sum(self.hinge_tris.len(), |h| {
             let (a, b, s) = self.hinge_tris[h];
             self.j * (1.0 - s * dot(nrm[a as usize].0, nrm[b as usize].0))
@@ -147,10 +191,8 @@ impl Term for Bend {
     }
 
     fn energy_gradient(&self, x: &[f64], grad: &mut [f64]) -> f64 {
-        let pos = |v: usize| at(x, v);
-        let gt = self.tri_gradients(&self.normals(&pos));
-        parallel::per_vertex_add(grad, |i| self.vertex(&pos, &gt, i));
-        parallel::sum(gt.len(), |t| gt[t].1)
+        let mut nrm = self.scratch.lock().expect("bend scratch");
+        self.scatter(&|v: usize| at(x, v), &mut nrm, grad, |c: f64| c)
     }
 
     fn hvp(&self, x: &[f64], v: &[f64], out: &mut [f64]) {
@@ -158,8 +200,7 @@ impl Term for Bend {
             let (p, d) = (at(x, i), at(v, i));
             [Dual::new(p[0], d[0]), Dual::new(p[1], d[1]), Dual::new(p[2], d[2])]
         };
-        let gt = self.tri_gradients(&self.normals(&pos));
-        parallel::per_vertex_add(out, |i| self.vertex(&pos, &gt, i).map(|c| c.eps));
+        self.scatter(&pos, &mut Vec::new(), out, |c: Dual<f64>| c.eps);
     }
 
     fn hessian_triplets(&self, x: &[f64], out: &mut Vec<Entry>) {

@@ -14,6 +14,10 @@ pub struct HoleRing {
     pub points: Vec<[f64; 3]>,
     flat: Vec<f64>,
     grid: CellGrid,
+    /// Bounding box of the ring grown by the cutoff: vertices outside it
+    /// cannot touch the ring (the quick test that spares most of the sheet).
+    lo: [f64; 3],
+    hi: [f64; 3],
 }
 
 impl HoleRing {
@@ -21,13 +25,24 @@ impl HoleRing {
         let wca = Wca::new(epsilon, sigma);
         let flat: Vec<f64> = points.iter().flatten().copied().collect();
         let grid = CellGrid::new(&flat, wca.rc);
-        HoleRing { wca, points, flat, grid }
+        let mut lo = [f64::INFINITY; 3];
+        let mut hi = [f64::NEG_INFINITY; 3];
+        for p in &points {
+            for a in 0..3 {
+                lo[a] = lo[a].min(p[a] - wca.rc);
+                hi[a] = hi[a].max(p[a] + wca.rc);
+            }
+        }
+        HoleRing { wca, points, flat, grid, lo, hi }
     }
 
     /// Calls `f(d, derivs)` for every ring vertex within the cutoff of `p`,
     /// `d = p - ring vertex`.
     #[inline]
     fn contacts(&self, p: [f64; 3], mut f: impl FnMut([f64; 3], PairDerivs)) {
+        if (0..3).any(|a| !(p[a] > self.lo[a] && p[a] < self.hi[a])) {
+            return;
+        }
         self.grid.for_each_near(p, |k| {
             let q = at(&self.flat, k);
             let d = [p[0] - q[0], p[1] - q[1], p[2] - q[2]];

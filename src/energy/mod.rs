@@ -5,6 +5,7 @@
 //! parallel over vertices or elements with a fixed chunking and a sequential
 //! final sum, so results are bit-identical for any number of threads.
 pub mod bend;
+pub mod coloring;
 pub mod hole;
 pub mod hole_smooth;
 pub mod load;
