@@ -18,7 +18,10 @@ pub mod mesh;
 pub mod model;
 pub mod neighbor;
 pub mod rng;
+pub mod minimize;
 pub mod scene;
+pub mod stability;
+pub mod dynamics;
 pub mod testing;
 
 pub use error::{Error, Result};

@@ -1,6 +1,6 @@
 //! The objective: the sheet's energy terms, its fixed vertices and the load.
 use crate::energy::load::Load;
-use crate::energy::{Entry, Term, TermKind};
+use crate::energy::{Block, Term, TermKind};
 use crate::error::{Error, Result};
 use crate::mesh::Mesh;
 use faer::sparse::SparseColMat;
@@ -106,12 +106,11 @@ impl Model {
 
     /// The assembled sparse Hessian (full, symmetric).
     pub fn hessian(&self, x: &[f64]) -> SparseColMat<usize, f64> {
-        let mut trip: Vec<Entry> = Vec::new();
+        let mut blocks: Vec<Block> = Vec::new();
         for t in &self.terms {
-            t.hessian_triplets(x, &mut trip);
+            t.hessian_blocks(x, &mut blocks);
         }
-        let n = self.n_dof();
-        SparseColMat::try_new_from_triplets(n, n, &trip).expect("Hessian triplets are in range")
+        crate::energy::hessian::assemble(self.n_vertices(), blocks, None, 0.0)
     }
 
     /// Energies of every term; with `grad`, also the gradient of the elastic

@@ -44,9 +44,9 @@ impl Term for Whole<'_> {
         self.0.hvp(x, v, &mut own);
         out.iter_mut().zip(&own).for_each(|(a, b)| *a += b);
     }
-    fn hessian_triplets(&self, x: &[f64], out: &mut Vec<dcone::energy::Entry>) {
+    fn hessian_blocks(&self, x: &[f64], out: &mut Vec<dcone::energy::Block>) {
         for t in &self.0.terms {
-            t.hessian_triplets(x, out);
+            t.hessian_blocks(x, out);
         }
     }
 }

@@ -18,6 +18,8 @@ pub enum Command {
     Eval(EvalArgs),
     /// Write a LAMMPS data file and input scripts that define the same model.
     ExportLammps(ExportArgs),
+    /// Minimize the energy at a tip force; report the equilibrium and its stability.
+    Minimize(MinimizeArgs),
     /// Benchmarks.
     Bench {
         #[command(subcommand)]
@@ -80,4 +82,37 @@ pub struct BenchEvalArgs {
     /// with no integrator) in the same run.
     #[arg(long)]
     pub lammps: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct MinimizeArgs {
+    #[command(flatten)]
+    pub config: ConfigArgs,
+    /// Start from a dcone snapshot (final.snapshot.json of an earlier run).
+    #[arg(long)]
+    pub from: Option<PathBuf>,
+    /// Minimizer (default: the scene's, else newton).
+    #[arg(long, value_enum)]
+    pub method: Option<crate::minimize::Method>,
+    /// Converged when the largest per-vertex force is at most this.
+    #[arg(long)]
+    pub ftol: Option<f64>,
+    /// Iteration limit.
+    #[arg(long)]
+    pub max_iterations: Option<usize>,
+    /// Wall-clock limit (seconds).
+    #[arg(long)]
+    pub time_limit: Option<f64>,
+    /// `axis` holds the tip's x and y on the axis; `free` frees them.
+    #[arg(long, value_enum)]
+    pub tip: Option<crate::minimize::TipMode>,
+    /// Write final.snapshot.json, final.dump (LAMMPS), report.json, mode.snapshot.json here.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Print exactly one JSON object on stdout.
+    #[arg(long)]
+    pub json: bool,
+    /// Skip the second-order check (lowest Hessian eigenvalues).
+    #[arg(long)]
+    pub no_stability: bool,
 }

@@ -3,6 +3,7 @@ pub mod bench;
 pub mod cli;
 pub mod eval;
 pub mod export;
+pub mod minimize;
 
 use crate::io::lammps_data::LammpsData;
 use crate::model::Model;
@@ -18,6 +19,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Eval(a) => eval::run(a),
         Command::ExportLammps(a) => export::run(a),
+        Command::Minimize(a) => minimize::run(a),
         Command::Bench { what: BenchCommand::Eval(a) } => bench::run_eval(a),
     }
 }

@@ -15,7 +15,7 @@
 //! dual numbers (exact). The assembled Hessian uses the per-hinge kernel.
 use super::coloring::Coloring;
 use super::parallel;
-use super::{push_block, Entry, Term, TermKind};
+use super::{push_block, Block, Term, TermKind};
 use crate::geometry::vec3::{at, cross, dot, scale, sub};
 use crate::geometry::{hinge, Dual, Real};
 use rayon::prelude::*;
@@ -203,8 +203,8 @@ impl Term for Bend {
         self.scatter(&pos, &mut Vec::new(), out, |c: Dual<f64>| c.eps);
     }
 
-    fn hessian_triplets(&self, x: &[f64], out: &mut Vec<Entry>) {
-        parallel::triplets(self.hinges.len(), out, |h, out| {
+    fn hessian_blocks(&self, x: &[f64], out: &mut Vec<Block>) {
+        parallel::blocks(self.hinges.len(), out, |h, out| {
             let q = self.hinges[h];
             let p = q.map(|v| at(x, v));
             // column (s, a) of the 12x12 element Hessian: gradient along e_(s,a)

@@ -1,5 +1,5 @@
 //! The tip load: a point force `F` along `-z` on the tip, energy `F z_tip`.
-use super::{Entry, Term, TermKind};
+use super::{Block, Term, TermKind};
 
 pub struct Load {
     pub force: f64,
@@ -18,5 +18,5 @@ impl Term for Load {
         self.energy(x)
     }
     fn hvp(&self, _x: &[f64], _v: &[f64], _out: &mut [f64]) {}
-    fn hessian_triplets(&self, _x: &[f64], _out: &mut Vec<Entry>) {}
+    fn hessian_blocks(&self, _x: &[f64], _out: &mut Vec<Block>) {}
 }

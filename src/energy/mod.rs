@@ -6,6 +6,7 @@
 //! final sum, so results are bit-identical for any number of threads.
 pub mod bend;
 pub mod coloring;
+pub mod hessian;
 pub mod hole;
 pub mod hole_smooth;
 pub mod load;
@@ -13,7 +14,6 @@ pub mod parallel;
 pub mod self_avoid;
 pub mod stretch;
 
-use faer::sparse::Triplet;
 
 /// Which physical term a [`Term`] is (the keys of `dcone eval --json`).
 #[derive(Copy, Clone, Debug, PartialEq, Eq, Hash)]
@@ -39,8 +39,14 @@ impl TermKind {
     }
 }
 
-/// One Hessian entry.
-pub type Entry = Triplet<usize, usize, f64>;
+/// A 3x3 block of the Hessian at vertex pair `(row, col)`; duplicates are summed
+/// by [`hessian::assemble`].
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct Block {
+    pub row: u32,
+    pub col: u32,
+    pub m: [[f64; 3]; 3],
+}
 
 /// An energy term of the sheet. `x` holds the `3 n` coordinates of the sheet
 /// vertices (fixed vertices, such as the ring, belong to the term itself).
@@ -52,8 +58,8 @@ pub trait Term: Send + Sync {
     fn energy_gradient(&self, x: &[f64], grad: &mut [f64]) -> f64;
     /// Adds the exact Hessian at `x` times `v` to `out`.
     fn hvp(&self, x: &[f64], v: &[f64], out: &mut [f64]);
-    /// Appends the Hessian at `x` as triplets (duplicates are summed).
-    fn hessian_triplets(&self, x: &[f64], out: &mut Vec<Entry>);
+    /// Appends the Hessian at `x` as 3x3 vertex blocks (duplicates are summed).
+    fn hessian_blocks(&self, x: &[f64], out: &mut Vec<Block>);
     /// For pair terms with a neighbour list: (list builds so far, pairs in the
     /// list, pairs within the cutoff) at `x`.
     fn pair_stats(&self, _x: &[f64]) -> Option<(usize, usize, usize)> {
@@ -63,10 +69,6 @@ pub trait Term: Send + Sync {
 
 /// Appends a 3x3 block at vertex pair `(a, b)`.
 #[inline]
-pub(crate) fn push_block(out: &mut Vec<Entry>, a: usize, b: usize, m: &[[f64; 3]; 3]) {
-    for (r, row) in m.iter().enumerate() {
-        for (c, &v) in row.iter().enumerate() {
-            out.push(Triplet::new(3 * a + r, 3 * b + c, v));
-        }
-    }
+pub(crate) fn push_block(out: &mut Vec<Block>, a: usize, b: usize, m: &[[f64; 3]; 3]) {
+    out.push(Block { row: a as u32, col: b as u32, m: *m });
 }

@@ -2,7 +2,7 @@
 //!
 //! Work is cut into chunks of a fixed size (independent of the thread count);
 //! each chunk is summed in order and the chunk sums are added sequentially.
-use super::Entry;
+use super::Block;
 use rayon::prelude::*;
 
 /// Vertices (or elements) per parallel chunk.
@@ -53,9 +53,9 @@ pub fn per_vertex_add(out: &mut [f64], f: impl Fn(usize) -> [f64; 3] + Sync) {
 }
 
 /// Collects the triplets that `f(i, out)` appends for each `i < n`, in order.
-pub fn triplets(n: usize, out: &mut Vec<Entry>, f: impl Fn(usize, &mut Vec<Entry>) + Sync) {
+pub fn blocks(n: usize, out: &mut Vec<Block>, f: impl Fn(usize, &mut Vec<Block>) + Sync) {
     let n_chunks = n.div_ceil(CHUNK);
-    let parts: Vec<Vec<Entry>> = (0..n_chunks)
+    let parts: Vec<Vec<Block>> = (0..n_chunks)
         .into_par_iter()
         .map(|c| {
             let mut v = Vec::new();

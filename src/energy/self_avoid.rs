@@ -6,7 +6,7 @@
 //! evaluation first checks the rebuild rule and rebuilds when needed, so a
 //! caller can never evaluate with a stale list.
 use super::parallel;
-use super::{push_block, Entry, Term, TermKind};
+use super::{push_block, Block, Term, TermKind};
 use crate::csr::Csr;
 use crate::geometry::radial::Wca;
 use crate::geometry::vec3::at;
@@ -132,9 +132,9 @@ impl Term for SelfAvoid {
         Some(self.stats(x))
     }
 
-    fn hessian_triplets(&self, x: &[f64], out: &mut Vec<Entry>) {
+    fn hessian_blocks(&self, x: &[f64], out: &mut Vec<Block>) {
         self.with_list(x, |list| {
-            parallel::triplets(x.len() / 3, out, |i, out| {
+            parallel::blocks(x.len() / 3, out, |i, out| {
                 let mut diag = [[0.0; 3]; 3];
                 let mut any = false;
                 for &j in list.neighbors.row(i) {

@@ -6,7 +6,7 @@
 //! forces straight into the gradient.
 use super::coloring::Coloring;
 use super::parallel;
-use super::{push_block, Entry, Term, TermKind};
+use super::{push_block, Block, Term, TermKind};
 use crate::geometry::radial::{harmonic, PairDerivs};
 use crate::geometry::vec3::at;
 
@@ -63,8 +63,8 @@ impl Term for Stretch {
         });
     }
 
-    fn hessian_triplets(&self, x: &[f64], out: &mut Vec<Entry>) {
-        parallel::triplets(self.bonds.len(), out, |b, out| {
+    fn hessian_blocks(&self, x: &[f64], out: &mut Vec<Block>) {
+        parallel::blocks(self.bonds.len(), out, |b, out| {
             let (d, p) = self.bond(x, b);
             let [i, j] = self.bonds[b];
             let m = p.block(d);

@@ -3,6 +3,7 @@
 pub mod lammps_data;
 pub mod lammps_script;
 pub mod lammps_run;
+pub mod snapshot;
 
 use crate::error::{Error, Result};
 use std::path::Path;

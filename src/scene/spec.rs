@@ -21,6 +21,38 @@ pub struct Scene {
     pub hole: Option<HoleSpec>,
     #[serde(default)]
     pub load: LoadSpec,
+    #[serde(default)]
+    pub minimize: MinimizeSpec,
+}
+
+/// Defaults for `dcone minimize` (the command line overrides them).
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct MinimizeSpec {
+    /// `newton`, `newton-cg`, `lbfgs`, `cg` or `fire`.
+    #[serde(default)]
+    pub method: crate::minimize::Method,
+    /// Converged when the largest per-vertex force is at most this (epsilon/sigma).
+    #[serde(default = "default_ftol")]
+    pub ftol: f64,
+    #[serde(default = "default_max_iterations")]
+    pub max_iterations: usize,
+    /// Wall-clock limit in seconds; 0 = none.
+    #[serde(default)]
+    pub time_limit: f64,
+}
+
+impl Default for MinimizeSpec {
+    fn default() -> Self {
+        MinimizeSpec { method: Default::default(), ftol: default_ftol(), max_iterations: default_max_iterations(), time_limit: 0.0 }
+    }
+}
+
+fn default_ftol() -> f64 {
+    1e-6
+}
+fn default_max_iterations() -> usize {
+    100_000
 }
 
 #[derive(Copy, Clone, Debug, Deserialize, Serialize, PartialEq, Eq)]
@@ -151,6 +183,10 @@ pub struct LoadSpec {
     /// Tip force F (epsilon/sigma) along -z; energy F z_tip.
     #[serde(default)]
     pub force: f64,
+    /// `axis`: the tip's x and y held on the axis (the experiment's wire);
+    /// `free`: all three free (LAMMPS `fix addforce`).
+    #[serde(default)]
+    pub tip: crate::minimize::TipMode,
 }
 
 fn default_shape() -> Shape {

@@ -81,6 +81,14 @@ impl Scene {
             }
         }
         finite("load.force", self.load.force)?;
+        let m = &self.minimize;
+        positive("minimize.ftol", m.ftol)?;
+        if m.max_iterations == 0 {
+            return Err(Error::invalid("minimize.max_iterations", 0, ">= 1"));
+        }
+        if !(m.time_limit.is_finite() && m.time_limit >= 0.0) {
+            return Err(Error::invalid("minimize.time_limit", m.time_limit, "a finite number of seconds >= 0 (0 = none)"));
+        }
         Ok(())
     }
 }

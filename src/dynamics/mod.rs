@@ -1,0 +1,3 @@
+//! Time integration: the velocity-Verlet pieces shared by FIRE and by
+//! molecular dynamics.
+pub mod verlet;

@@ -1,0 +1,58 @@
+//! Minimizers behind one driver ([`driver::minimize`]): FIRE, nonlinear CG,
+//! L-BFGS, Newton-CG with a trust region, and Newton on the sparse Hessian.
+//! Methods are named by string tags in one registry ([`Method`]).
+pub mod cg;
+pub mod driver;
+pub mod fire;
+pub mod lbfgs;
+pub mod line_search;
+pub mod newton;
+pub mod newton_cg;
+pub mod problem;
+
+pub use driver::{minimize, Minimizer, Params, Progress, Report, Termination};
+pub use problem::{Problem, TipMode};
+
+use serde::{Deserialize, Serialize};
+
+/// The registry of methods, by the names the CLI and scenes use.
+#[derive(Copy, Clone, Debug, Deserialize, Serialize, PartialEq, Eq, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum Method {
+    Newton,
+    NewtonCg,
+    Lbfgs,
+    Cg,
+    Fire,
+}
+
+impl Method {
+    pub const ALL: [Method; 5] = [Method::Newton, Method::NewtonCg, Method::Lbfgs, Method::Cg, Method::Fire];
+
+    pub fn build(self) -> Box<dyn Minimizer> {
+        match self {
+            Method::Newton => Box::new(newton::Newton::default()),
+            Method::NewtonCg => Box::new(newton_cg::NewtonCg::default()),
+            Method::Lbfgs => Box::new(lbfgs::Lbfgs::default()),
+            Method::Cg => Box::new(cg::Cg::default()),
+            Method::Fire => Box::new(fire::Fire::default()),
+        }
+    }
+
+    pub fn key(self) -> &'static str {
+        match self {
+            Method::Newton => "newton",
+            Method::NewtonCg => "newton-cg",
+            Method::Lbfgs => "lbfgs",
+            Method::Cg => "cg",
+            Method::Fire => "fire",
+        }
+    }
+}
+
+impl Default for Method {
+    /// Chosen by `dcone bench minimize` (README): Newton on the sparse Hessian.
+    fn default() -> Self {
+        Method::Newton
+    }
+}

@@ -1,0 +1,122 @@
+//! The minimization problem: a model, the force on the tip, and which
+//! coordinates may move. The ring is not part of the unknowns; the tip's x and
+//! y are held on the axis unless the tip is free. Every evaluation is counted.
+use crate::energy::Block;
+use crate::model::Model;
+use faer::sparse::SparseColMat;
+use serde::{Deserialize, Serialize};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// How the tip is held.
+#[derive(Copy, Clone, Debug, Default, Deserialize, Serialize, PartialEq, Eq, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum TipMode {
+    /// x and y held on the axis (the experiment's wire; LAMMPS `fix move` in the paper).
+    #[default]
+    Axis,
+    /// All three coordinates free (LAMMPS `fix addforce`): the symmetric state is a saddle.
+    Free,
+}
+
+pub struct Problem<'a> {
+    pub model: &'a Model,
+    pub tip_mode: TipMode,
+    /// `true` for every coordinate the minimizer may move.
+    pub free: Vec<bool>,
+    evals: AtomicUsize,
+    hvps: AtomicUsize,
+    factorizations: AtomicUsize,
+}
+
+impl<'a> Problem<'a> {
+    pub fn new(model: &'a Model, tip_mode: TipMode) -> Self {
+        let mut free = vec![true; model.n_dof()];
+        if tip_mode == TipMode::Axis {
+            let t = model.tip();
+            free[3 * t] = false;
+            free[3 * t + 1] = false;
+        }
+        Problem { model, tip_mode, free, evals: AtomicUsize::new(0), hvps: AtomicUsize::new(0), factorizations: AtomicUsize::new(0) }
+    }
+
+    pub fn n(&self) -> usize {
+        self.free.len()
+    }
+
+    /// Zeroes the held coordinates of `v`.
+    pub fn project(&self, v: &mut [f64]) {
+        for (c, &f) in v.iter_mut().zip(&self.free) {
+            if !f {
+                *c = 0.0;
+            }
+        }
+    }
+
+    pub fn energy(&self, x: &[f64]) -> f64 {
+        self.evals.fetch_add(1, Ordering::Relaxed);
+        self.model.energy(x)
+    }
+
+    /// Energy; `g` receives the gradient with held coordinates zeroed.
+    pub fn energy_gradient(&self, x: &[f64], g: &mut [f64]) -> f64 {
+        self.evals.fetch_add(1, Ordering::Relaxed);
+        let e = self.model.energy_gradient(x, g);
+        self.project(g);
+        e
+    }
+
+    /// The Hessian on the free coordinates times `v`.
+    pub fn hvp(&self, x: &[f64], v: &[f64], out: &mut [f64]) {
+        self.hvps.fetch_add(1, Ordering::Relaxed);
+        let mut vp = v.to_vec();
+        self.project(&mut vp);
+        self.model.hvp(x, &vp, out);
+        self.project(out);
+    }
+
+    /// The assembled Hessian with held rows and columns replaced by the identity,
+    /// plus `shift` on the diagonal of the free coordinates.
+    pub fn hessian(&self, x: &[f64], shift: f64) -> SparseColMat<usize, f64> {
+        let mut blocks: Vec<Block> = Vec::new();
+        for t in &self.model.terms {
+            t.hessian_blocks(x, &mut blocks);
+        }
+        crate::energy::hessian::assemble(self.model.n_vertices(), blocks, Some(&self.free), shift)
+    }
+
+    pub fn count_factorization(&self) {
+        self.factorizations.fetch_add(1, Ordering::Relaxed);
+    }
+    pub fn evaluations(&self) -> usize {
+        self.evals.load(Ordering::Relaxed)
+    }
+    pub fn hvp_count(&self) -> usize {
+        self.hvps.load(Ordering::Relaxed)
+    }
+    pub fn factorization_count(&self) -> usize {
+        self.factorizations.load(Ordering::Relaxed)
+    }
+}
+
+/// Largest per-vertex norm of a gradient.
+pub fn max_force(g: &[f64]) -> f64 {
+    g.chunks_exact(3).map(|c| (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt()).fold(0.0, f64::max)
+}
+
+pub fn norm(v: &[f64]) -> f64 {
+    dot(v, v).sqrt()
+}
+
+pub fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// `x + t d`
+pub fn axpy(x: &[f64], t: f64, d: &[f64]) -> Vec<f64> {
+    x.iter().zip(d).map(|(a, b)| a + t * b).collect()
+}
+
+/// Largest per-vertex displacement of a step.
+pub fn max_step(d: &[f64]) -> f64 {
+    max_force(d)
+}
