@@ -15,7 +15,7 @@
 //! the sheet (the physically meaningful stability), `lambda_rotation`, the
 //! Rayleigh quotient of the rigid rotation itself, and `lambda_min_all`, the
 //! lowest eigenvalue with nothing projected out.
-use crate::minimize::newton::{solve, CholeskyCache};
+use crate::sparse_cholesky::Cholesky;
 use crate::minimize::problem::{dot, Problem};
 use crate::rng::SplitMix64;
 use nalgebra::{DMatrix, SymmetricEigen};
@@ -99,22 +99,23 @@ fn lanczos_max(n: usize, steps: usize, op: &dyn Fn(&[f64]) -> Vec<f64>, project:
 pub fn analyze(p: &Problem, x: &[f64]) -> Result<Stability, String> {
     let h = p.hessian(x, 0.0);
     let n = x.len();
-    let mut cache = CholeskyCache::default();
+    let mut chol = Cholesky::default();
     let diag: f64 = (0..n).map(|i| h.get(i, i).copied().unwrap_or(0.0).abs()).sum::<f64>() / n as f64;
     let mut shift = 0.0;
-    let llt = loop {
+    loop {
         p.count_factorization();
-        if let Some(f) = cache.factor(&h, shift) {
-            break f;
+        if chol.factor(&h, shift, x) {
+            break;
         }
         shift = if shift == 0.0 { 1e-6 * diag.max(1e-300) } else { 4.0 * shift };
         if shift > 1e3 * diag {
             return Err(format!("the Hessian did not become positive definite with shifts up to {shift:e}"));
         }
-    };
+    }
+    let chol = std::cell::RefCell::new(chol);
     let op = |v: &[f64]| {
         let mut w = v.to_vec();
-        solve(&llt, &mut w);
+        chol.borrow_mut().solve(&mut w);
         w
     };
     let r = rotation_mode(p, x);

@@ -12,13 +12,13 @@ use faer::sparse::{SparseColMat, SymbolicSparseColMat};
 /// The Hessian from `blocks` on `n_vertices` vertices. Coordinates with
 /// `free[k] == false` get an identity row and column (held coordinates);
 /// free coordinates get `shift` added on the diagonal.
-pub fn assemble(n_vertices: usize, mut blocks: Vec<Block>, free: Option<&[bool]>, shift: f64) -> SparseColMat<usize, f64> {
+pub fn assemble(n_vertices: usize, blocks: &mut Vec<Block>, free: Option<&[bool]>, shift: f64) -> SparseColMat<usize, f64> {
     for v in 0..n_vertices as u32 {
         blocks.push(Block { row: v, col: v, m: [[0.0; 3]; 3] });
     }
     // counting sort by column (stable), then by row within each short column
     let mut start = vec![0usize; n_vertices + 1];
-    for b in &blocks {
+    for b in blocks.iter() {
         start[b.col as usize + 1] += 1;
     }
     for v in 0..n_vertices {

@@ -1,7 +1,12 @@
 //! FIRE 2.0 (Guenole et al., Comput. Mater. Sci. 175, 109584 (2020)), the
 //! variant of LAMMPS' `min_style fire`, on the velocity-Verlet step of
 //! [`crate::dynamics::verlet`], unit masses. Parameters are LAMMPS'
-//! defaults relative to the time step; the time step is the paper's MD step.
+//! defaults relative to the time step (the paper's MD step, 5e-4 tau), except
+//! the largest step: velocity Verlet is stable only below `2 / omega_max`,
+//! and the stiffest lattice mode has `omega_max^2 ~ 9 k / m`, so
+//! `dt < 2 / sqrt(9 * 5.7e5) = 8.8e-4 tau`; LAMMPS' default `tmax = 10`
+//! (10 dt) lies beyond it, and FIRE then blows up (measured: non-finite after
+//! ~150 steps), which is why LAMMPS' FIRE fails on this model.
 use super::driver::{Minimizer, State, Step};
 use super::problem::{dot, Problem};
 use crate::dynamics::verlet::{drift, half_kick};
@@ -27,7 +32,7 @@ impl Default for Fire {
         let dt0 = 5e-4;
         Fire {
             dt0,
-            dtmax: 10.0 * dt0,
+            dtmax: 1.6 * dt0,
             dtmin: 0.02 * dt0,
             n_delay: 20,
             finc: 1.1,

@@ -7,69 +7,20 @@
 //! energy, judged by the force once energy changes are round-off.
 use super::driver::{Minimizer, State, Step, Termination};
 use super::problem::{axpy, dot, max_step, norm, Problem};
-use faer::linalg::solvers::Solve;
-use faer::sparse::linalg::solvers::{Llt, SymbolicLlt};
-use faer::sparse::SparseColMat;
-use faer::Side;
-
-/// A reusable symbolic Cholesky for one sparsity pattern.
-pub struct CholeskyCache {
-    pattern: (Vec<usize>, Vec<usize>),
-    symbolic: Option<SymbolicLlt<usize>>,
-}
-
-impl Default for CholeskyCache {
-    fn default() -> Self {
-        CholeskyCache { pattern: (Vec::new(), Vec::new()), symbolic: None }
-    }
-}
-
-impl CholeskyCache {
-    /// Factorizes `h + shift I` (only the lower triangle is read); `None` if
-    /// not positive definite.
-    pub fn factor(&mut self, h: &SparseColMat<usize, f64>, shift: f64) -> Option<Llt<usize, f64>> {
-        let s = h.symbolic();
-        if self.symbolic.is_none() || self.pattern.0 != s.col_ptr() || self.pattern.1 != s.row_idx() {
-            self.symbolic = Some(SymbolicLlt::try_new(s, Side::Lower).ok()?);
-            self.pattern = (s.col_ptr().to_vec(), s.row_idx().to_vec());
-        }
-        let mut hs = h.clone();
-        if shift != 0.0 {
-            add_diagonal(&mut hs, shift);
-        }
-        Llt::try_new_with_symbolic(self.symbolic.clone().expect("symbolic"), hs.as_ref(), Side::Lower).ok()
-    }
-}
-
-/// Adds `shift` to every stored diagonal entry.
-pub fn add_diagonal(h: &mut SparseColMat<usize, f64>, shift: f64) {
-    let (cp, ri) = (h.symbolic().col_ptr().to_vec(), h.symbolic().row_idx().to_vec());
-    let val = h.val_mut();
-    for c in 0..cp.len() - 1 {
-        for k in cp[c]..cp[c + 1] {
-            if ri[k] == c {
-                val[k] += shift;
-            }
-        }
-    }
-}
-
-/// Solves `L L^T x = b` in place.
-pub fn solve(llt: &Llt<usize, f64>, b: &mut [f64]) {
-    let n = b.len();
-    llt.solve_in_place(faer::MatMut::from_column_major_slice_mut(b, n, 1));
-}
+use crate::sparse_cholesky::Cholesky;
 
 pub struct Newton {
     pub mu: f64,
     pub max_displacement: f64,
-    cache: CholeskyCache,
+    cholesky: Cholesky,
     failures: usize,
+    /// consecutive full steps at the current shift
+    full_steps: usize,
 }
 
 impl Default for Newton {
     fn default() -> Self {
-        Newton { mu: 0.0, max_displacement: 0.5, cache: CholeskyCache::default(), failures: 0 }
+        Newton { mu: 0.0, max_displacement: 0.5, cholesky: Cholesky::default(), failures: 0, full_steps: 0 }
     }
 }
 
@@ -94,20 +45,21 @@ impl Minimizer for Newton {
         };
         let mu_min = 1e-9 * diag_scale;
         let mut mu = self.mu;
-        let mut llt = None;
+        let mut factored = false;
         for _ in 0..60 {
             p.count_factorization();
-            if let Some(f) = self.cache.factor(&h, mu) {
-                llt = Some(f);
+            if self.cholesky.factor(&h, mu, &s.x) {
+                factored = true;
                 break;
             }
-            mu = (4.0 * mu).max(mu_min);
+            mu = (10.0 * mu).max(mu_min);
+            self.full_steps = 0;
         }
-        let Some(llt) = llt else {
+        if !factored {
             return Step::Fail(Termination::Stalled, format!("no shift up to {mu:e} made the Hessian factorizable; try --method newton-cg"));
-        };
+        }
         let mut d: Vec<f64> = s.g.iter().map(|v| -v).collect();
-        solve(&llt, &mut d);
+        self.cholesky.solve(&mut d);
         p.project(&mut d);
         if !(dot(&d, &s.g) < 0.0) {
             d = s.g.iter().map(|v| -v).collect();
@@ -125,14 +77,22 @@ impl Minimizer for Newton {
             let en = p.energy_gradient(&xn, &mut gn);
             let round_off = (alpha * gd).abs() < 1e-11 * s.e.abs().max(1.0);
             let ok = en.is_finite() && (en <= s.e + 1e-4 * alpha * gd || (round_off && norm(&gn) < gnorm));
+            if std::env::var_os("DCONE_TRACE").is_some() {
+                eprintln!("newton it {} mu {mu:.3e} cap {cap:.3e} alpha {alpha} e {en:.10e} ok {ok} nnz(A) {} nnz(L) {}", s.iteration, h.val().len(), self.cholesky.factor_nnz());
+            }
             if ok {
+                let e_old = s.e;
                 s.x = xn;
                 s.e = en;
                 s.g = gn;
-                // a full step: trust the model more next time
-                self.mu = if alpha == 1.0 { mu / 4.0 } else { mu };
-                if self.mu < mu_min {
-                    self.mu = 0.0;
+                // two full steps in a row: try a smaller shift next time
+                // (each failed try costs a factorization)
+                let _ = e_old;
+                self.full_steps = if alpha == 1.0 { self.full_steps + 1 } else { 0 };
+                self.mu = mu;
+                if self.full_steps >= 2 {
+                    self.mu = if mu / 16.0 < mu_min { 0.0 } else { mu / 16.0 };
+                    self.full_steps = 0;
                 }
                 self.failures = 0;
                 return Step::Continue;

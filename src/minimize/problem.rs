@@ -26,6 +26,8 @@ pub struct Problem<'a> {
     evals: AtomicUsize,
     hvps: AtomicUsize,
     factorizations: AtomicUsize,
+    /// Reused block buffer of [`Problem::hessian`].
+    blocks: std::sync::Mutex<Vec<Block>>,
 }
 
 impl<'a> Problem<'a> {
@@ -36,7 +38,15 @@ impl<'a> Problem<'a> {
             free[3 * t] = false;
             free[3 * t + 1] = false;
         }
-        Problem { model, tip_mode, free, evals: AtomicUsize::new(0), hvps: AtomicUsize::new(0), factorizations: AtomicUsize::new(0) }
+        Problem {
+            model,
+            tip_mode,
+            free,
+            evals: AtomicUsize::new(0),
+            hvps: AtomicUsize::new(0),
+            factorizations: AtomicUsize::new(0),
+            blocks: std::sync::Mutex::new(Vec::new()),
+        }
     }
 
     pub fn n(&self) -> usize {
@@ -77,11 +87,12 @@ impl<'a> Problem<'a> {
     /// The assembled Hessian with held rows and columns replaced by the identity,
     /// plus `shift` on the diagonal of the free coordinates.
     pub fn hessian(&self, x: &[f64], shift: f64) -> SparseColMat<usize, f64> {
-        let mut blocks: Vec<Block> = Vec::new();
+        let mut blocks = self.blocks.lock().expect("block buffer");
+        blocks.clear();
         for t in &self.model.terms {
             t.hessian_blocks(x, &mut blocks);
         }
-        crate::energy::hessian::assemble(self.model.n_vertices(), blocks, Some(&self.free), shift)
+        crate::energy::hessian::assemble(self.model.n_vertices(), &mut blocks, Some(&self.free), shift)
     }
 
     pub fn count_factorization(&self) {

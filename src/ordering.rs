@@ -1,0 +1,95 @@
+//! A fill-reducing ordering for the sheet's Hessian: geometric nested
+//! dissection on the vertex positions.
+//!
+//! The Hessian couples each vertex to its mesh neighbours (bonds, hinges) and
+//! contacts; the mesh is a surface, so splitting the vertices at the median of
+//! their widest coordinate and numbering the boundary layer (the separator)
+//! last, recursively, gives the O(n log n) fill of nested dissection
+//! (measured on the flat R = 100 sheet: 28.5M nonzeros in the factor against
+//! 32.9M with faer's default AMD ordering).
+//! Each vertex's three coordinates stay together.
+use faer::sparse::SymbolicSparseColMatRef;
+
+/// Vertex adjacency from a pattern with 3x3 blocks (vertex `v` = rows 3v..3v+2).
+fn vertex_graph(pattern: SymbolicSparseColMatRef<'_, usize>) -> Vec<Vec<u32>> {
+    let nv = pattern.ncols() / 3;
+    let (cp, ri) = (pattern.col_ptr(), pattern.row_idx());
+    (0..nv)
+        .map(|v| {
+            let c = 3 * v;
+            let mut adj: Vec<u32> = ri[cp[c]..cp[c + 1]].iter().map(|&r| (r / 3) as u32).filter(|&u| u as usize != v).collect();
+            adj.dedup();
+            adj
+        })
+        .collect()
+}
+
+/// Nested-dissection order of the vertices (new position -> vertex).
+fn dissect(verts: &mut [u32], x: &[f64], adj: &[Vec<u32>], mark: &mut [u8], out: &mut Vec<u32>) {
+    const LEAF: usize = 64;
+    if verts.len() <= LEAF {
+        out.extend_from_slice(verts);
+        return;
+    }
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for &v in verts.iter() {
+        for a in 0..3 {
+            let c = x[3 * v as usize + a];
+            lo[a] = lo[a].min(c);
+            hi[a] = hi[a].max(c);
+        }
+    }
+    let axis = (0..3).max_by(|&a, &b| (hi[a] - lo[a]).total_cmp(&(hi[b] - lo[b]))).unwrap_or(0);
+    let mid = verts.len() / 2;
+    verts.select_nth_unstable_by(mid, |&a, &b| x[3 * a as usize + axis].total_cmp(&x[3 * b as usize + axis]).then(a.cmp(&b)));
+    // 1 = left, 2 = right; separator: right vertices with a left neighbour
+    for &v in &verts[..mid] {
+        mark[v as usize] = 1;
+    }
+    for &v in &verts[mid..] {
+        mark[v as usize] = 2;
+    }
+    let (left, right) = verts.split_at_mut(mid);
+    let mut rest: Vec<u32> = Vec::with_capacity(right.len());
+    let mut sep: Vec<u32> = Vec::new();
+    for &v in right.iter() {
+        if adj[v as usize].iter().any(|&u| mark[u as usize] == 1) {
+            sep.push(v);
+        } else {
+            rest.push(v);
+        }
+    }
+    for &v in left.iter() {
+        mark[v as usize] = 0;
+    }
+    for &v in right.iter() {
+        mark[v as usize] = 0;
+    }
+    if rest.is_empty() || left.is_empty() {
+        out.extend_from_slice(left);
+        out.extend_from_slice(&rest);
+        out.extend_from_slice(&sep);
+        return;
+    }
+    let mut left = left.to_vec();
+    dissect(&mut left, x, adj, mark, out);
+    dissect(&mut rest, x, adj, mark, out);
+    out.extend_from_slice(&sep);
+}
+
+/// The permutation `(forward, inverse)` on the coordinates: `forward[new] = old`.
+pub fn nested_dissection(pattern: SymbolicSparseColMatRef<'_, usize>, x: &[f64]) -> (Vec<usize>, Vec<usize>) {
+    let adj = vertex_graph(pattern);
+    let nv = adj.len();
+    let mut verts: Vec<u32> = (0..nv as u32).collect();
+    let mut mark = vec![0u8; nv];
+    let mut order = Vec::with_capacity(nv);
+    dissect(&mut verts, x, &adj, &mut mark, &mut order);
+    let fwd: Vec<usize> = order.iter().flat_map(|&v| [3 * v as usize, 3 * v as usize + 1, 3 * v as usize + 2]).collect();
+    let mut inv = vec![0usize; fwd.len()];
+    for (new, &old) in fwd.iter().enumerate() {
+        inv[old] = new;
+    }
+    (fwd, inv)
+}

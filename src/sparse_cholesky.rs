@@ -1,0 +1,89 @@
+//! Sparse Cholesky of a shifted Hessian, `H + s I`, on faer's supernodal
+//! factorization: the symbolic analysis (fill-reducing ordering, elimination
+//! tree) is done once per sparsity pattern, and the numeric factor, its
+//! workspace and the shifted values live in buffers kept between calls (fresh
+//! allocations of that size cost as much in page faults as the work).
+use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
+use faer::linalg::cholesky::llt::factor::LltRegularization;
+use crate::ordering::nested_dissection;
+use faer::perm::PermRef;
+use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, LltRef, SymbolicCholesky, SymmetricOrdering};
+use faer::sparse::{SparseColMat, SparseColMatRef};
+use faer::{Conj, Par, Side};
+
+#[derive(Default)]
+pub struct Cholesky {
+    pattern: (Vec<usize>, Vec<usize>),
+    symbolic: Option<SymbolicCholesky<usize>>,
+    /// positions of the diagonal entries in the matrix values
+    diagonal: Vec<usize>,
+    shifted: Vec<f64>,
+    factor: Vec<f64>,
+    work: Option<MemBuffer>,
+    work_size: usize,
+    ok: bool,
+}
+
+fn req_bytes(r: StackReq) -> usize {
+    r.size_bytes()
+}
+
+impl Cholesky {
+    /// Factorizes `h + shift I` (lower triangle read); `x` (the vertex
+    /// positions) drives the nested-dissection ordering when the sparsity
+    /// pattern is new. False if it is not numerically positive definite.
+    pub fn factor(&mut self, h: &SparseColMat<usize, f64>, shift: f64, x: &[f64]) -> bool {
+        let s = h.symbolic();
+        if self.symbolic.is_none() || self.pattern.0 != s.col_ptr() || self.pattern.1 != s.row_idx() {
+            let (fwd, inv) = nested_dissection(s, x);
+            let perm = PermRef::new_checked(&fwd, &inv, fwd.len());
+            let Ok(sym) = factorize_symbolic_cholesky(s, Side::Lower, SymmetricOrdering::Custom(perm), Default::default()) else {
+                return false;
+            };
+            self.pattern = (s.col_ptr().to_vec(), s.row_idx().to_vec());
+            self.diagonal = (0..h.ncols())
+                .filter_map(|c| (s.col_ptr()[c]..s.col_ptr()[c + 1]).find(|&k| s.row_idx()[k] == c))
+                .collect();
+            self.factor = vec![0.0; sym.len_val()];
+            self.symbolic = Some(sym);
+        }
+        let sym = self.symbolic.as_ref().expect("symbolic");
+        self.shifted.clear();
+        self.shifted.extend_from_slice(h.val());
+        for &k in &self.diagonal {
+            self.shifted[k] += shift;
+        }
+        let req = sym
+            .factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default())
+            .or(sym.solve_in_place_scratch::<f64>(1, Par::Seq));
+        if self.work.is_none() || self.work_size < req_bytes(req) {
+            self.work = Some(MemBuffer::new(req));
+            self.work_size = req_bytes(req);
+        }
+        let a = SparseColMatRef::new(s, &self.shifted);
+        let stack = MemStack::new(self.work.as_mut().expect("work"));
+        self.ok = sym
+            .factorize_numeric_llt(&mut self.factor, a, Side::Lower, LltRegularization::default(), Par::Seq, stack, Default::default())
+            .is_ok();
+        self.ok
+    }
+
+    /// Solves `(H + s I) x = b` in place with the last successful factor.
+    pub fn solve(&mut self, b: &mut [f64]) {
+        assert!(self.ok, "solve without a successful factorization");
+        let sym = self.symbolic.as_ref().expect("symbolic");
+        let n = b.len();
+        let stack = MemStack::new(self.work.as_mut().expect("work"));
+        LltRef::new(sym, &self.factor).solve_in_place_with_conj(
+            Conj::No,
+            faer::MatMut::from_column_major_slice_mut(b, n, 1),
+            Par::Seq,
+            stack,
+        );
+    }
+
+    /// Nonzeros of the factor.
+    pub fn factor_nnz(&self) -> usize {
+        self.factor.len()
+    }
+}

@@ -1,0 +1,165 @@
+//! Minimizers: convergence, agreement between methods and with LAMMPS, honest
+//! terminations where methods fail, and the second-order check.
+mod common;
+use common::*;
+use dcone::minimize::{minimize, Method, Params, Problem, Report, Termination, TipMode};
+use dcone::stability::analyze;
+use dcone::Model;
+
+fn run(model: &Model, method: Method, tip: TipMode, x0: Vec<f64>, params: &Params) -> (Vec<f64>, Report) {
+    let p = Problem::new(model, tip);
+    let mut m = method.build();
+    minimize(&p, m.as_mut(), x0, params, &mut |_| {})
+}
+
+/// The force recomputed independently of the minimizer's own bookkeeping.
+fn true_max_force(model: &Model, tip: TipMode, x: &[f64]) -> f64 {
+    let p = Problem::new(model, tip);
+    let mut g = vec![0.0; x.len()];
+    p.energy_gradient(x, &mut g);
+    dcone::minimize::problem::max_force(&g)
+}
+
+fn assert_honest(label: &str, model: &Model, tip: TipMode, x: &[f64], r: &Report, ftol: f64) {
+    let f = true_max_force(model, tip, x);
+    if r.status == Termination::Converged {
+        assert!(f <= ftol * (1.0 + 1e-9), "{label}: says converged with max force {f:e} > {ftol:e}");
+    }
+    assert!((f - r.max_force).abs() <= 1e-9 * f.max(1e-300) || !f.is_finite(), "{label}: reported max force {} vs {f}", r.max_force);
+}
+
+fn small(force: f64) -> Model {
+    let sc = scene_with_hole("radius = 6.0", "[initial]\nnoise = 0.01\n", 3.0);
+    let (mut m, _) = generated(&sc);
+    m.set_force(force);
+    m
+}
+
+#[test]
+fn every_method_converges_on_a_small_sheet_to_the_same_minimum() {
+    let model = small(100.0);
+    let x0 = model.mesh.positions.clone();
+    let params = Params { ftol: 1e-6, max_iterations: 200_000, ..Default::default() };
+    let (xn, rn) = run(&model, Method::Newton, TipMode::Axis, x0.clone(), &params);
+    assert_eq!(rn.status, Termination::Converged, "{rn:?}");
+    for method in Method::ALL {
+        let (x, r) = run(&model, method, TipMode::Axis, x0.clone(), &params);
+        println!("{}: {:?} in {} iterations, {} evaluations, {:.3} s, E = {:.15e}", r.method, r.status, r.iterations, r.evaluations, r.seconds, r.energy);
+        assert_honest(method.key(), &model, TipMode::Axis, &x, &r, params.ftol);
+        assert_eq!(r.status, Termination::Converged, "{}: {}", r.method, r.message);
+        assert!((r.energy - rn.energy).abs() < 1e-10 * rn.energy.abs(), "{}: E {} vs newton {}", r.method, r.energy, rn.energy);
+        let tip = 3 * model.tip() + 2;
+        assert!((x[tip] - xn[tip]).abs() < 1e-6, "{}: tip z {} vs {}", r.method, x[tip], xn[tip]);
+    }
+}
+
+#[test]
+fn newton_minimum_matches_lammps_cg_minimum() {
+    use dcone::io::lammps_run::{lmp_available, read_force_dump, run_lmp};
+    assert!(lmp_available(), "LAMMPS (`lmp`) is needed: apt-get install -y lammps (.ci/run does)");
+    let sc = scene_with_hole("radius = 6.0", "[initial]\nnoise = 0.01\n[load]\nforce = 100.0\n", 3.0);
+    let (model, x0) = generated(&sc);
+    let dir = std::env::temp_dir().join(format!("dcone-min-lmp-{}", std::process::id()));
+    dcone::commands::export::export(&sc, &model, &x0, &dir, "minimize test").unwrap();
+    let log = run_lmp(&dir, "in.minimize").unwrap();
+    assert!(log.contains("Stopping criterion = force tolerance"), "LAMMPS did not converge:\n{log}");
+    let dump = read_force_dump(&dir.join("final.dump")).unwrap();
+    let xl: Vec<f64> = (0..model.n_vertices()).flat_map(|v| dump[&model.mesh.ids[v]].0).collect();
+    let (xn, rn) = run(&model, Method::Newton, TipMode::Axis, x0, &Params::default());
+    assert_eq!(rn.status, Termination::Converged);
+    let el = model.energy(&xl);
+    println!("dcone newton E = {:.15e}, LAMMPS cg E = {el:.15e}", rn.energy);
+    assert!((rn.energy - el).abs() < 1e-9 * el.abs());
+    let worst = xn.iter().zip(&xl).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    assert!(worst < 1e-5, "positions differ by up to {worst}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn symmetric_equilibrium_with_a_free_tip_is_a_saddle() {
+    // R = 20, R_h = 10, F = 100: measured with an independent Newton solver,
+    // lowest eigenvalue about -0.04 with the tip free, positive on the axis.
+    let sc = scene("radius = 20.0", "[load]\nforce = 100.0\n");
+    let (model, x0) = generated(&sc);
+    for (tip, saddle) in [(TipMode::Axis, false), (TipMode::Free, true)] {
+        let (x, r) = run(&model, Method::Newton, tip, x0.clone(), &Params { ftol: 1e-8, ..Default::default() });
+        assert_eq!(r.status, Termination::Converged, "{tip:?}: {}", r.message);
+        let p = Problem::new(&model, tip);
+        let s = analyze(&p, &x).unwrap();
+        println!("{tip:?}: lambda_min {:.5} lambda_rotation {:.5} lambda_min_all {:.5}", s.lambda_min, s.lambda_rotation, s.lambda_min_all);
+        assert_eq!(s.is_saddle(1e-8), saddle, "{tip:?}: lambda_min = {}", s.lambda_min);
+        if saddle {
+            assert!((s.lambda_min + 0.04).abs() < 0.02, "free tip at F = 100: lambda_min {} (expected about -0.04)", s.lambda_min);
+        }
+    }
+}
+
+#[test]
+fn lanczos_agrees_with_a_dense_eigensolver() {
+    let sc = scene_with_hole("radius = 4.0", "[initial]\nnoise = 0.05\nz0 = 0.9\n", 2.0);
+    let (model, x) = generated(&sc);
+    let p = Problem::new(&model, TipMode::Axis);
+    let s = analyze(&p, &x).unwrap();
+    let h = p.hessian(&x, 0.0).to_dense();
+    let n = x.len();
+    let r = dcone::stability::rotation_mode(&p, &x);
+    // project held coordinates (identity rows) and the rotation out
+    let mut basis: Vec<usize> = (0..n).filter(|&i| p.free[i]).collect();
+    basis.sort();
+    let m = basis.len();
+    let hf = nalgebra::DMatrix::from_fn(m, m, |i, j| h[(basis[i], basis[j])]);
+    let all = nalgebra::SymmetricEigen::new(hf.clone()).eigenvalues.min();
+    let rv = nalgebra::DVector::from_fn(m, |i, _| r[basis[i]]);
+    let proj = nalgebra::DMatrix::identity(m, m) - &rv * rv.transpose();
+    let hp = &proj * hf * &proj + &rv * rv.transpose() * 1e9;
+    let rot = nalgebra::SymmetricEigen::new(hp).eigenvalues.min();
+    println!("lanczos {} / {}, dense {rot} / {all}", s.lambda_min, s.lambda_min_all);
+    assert!((s.lambda_min_all - all).abs() < 1e-6 * all.abs().max(1.0), "all: {} vs dense {all}", s.lambda_min_all);
+    assert!((s.lambda_min - rot).abs() < 1e-6 * rot.abs().max(1.0), "projected: {} vs dense {rot}", s.lambda_min);
+}
+
+#[test]
+fn a_nan_start_is_rejected_before_any_work() {
+    let model = small(100.0);
+    let mut x0 = model.mesh.positions.clone();
+    x0[7] = f64::NAN;
+    for method in Method::ALL {
+        let (_, r) = run(&model, method, TipMode::Axis, x0.clone(), &Params::default());
+        assert_eq!(r.status, Termination::NonFinite);
+        assert_eq!(r.evaluations, 0, "{}: no evaluation may happen", r.method);
+        assert!(r.message.contains("vertex 2"), "{}", r.message);
+    }
+}
+
+#[test]
+fn overlapping_and_contact_rich_starts_end_honestly() {
+    // a fold with a layer gap of 0.5 sigma: WCA forces of order 1e7
+    let sc = scene_with_hole("radius = 6.0", "[initial]\nshape = \"fold\"\nfold_radius = 0.25\nnoise = 0.02\n", 3.0);
+    let (mut model, x0) = generated(&sc);
+    model.set_force(100.0);
+    let g0 = true_max_force(&model, TipMode::Axis, &x0);
+    assert!(g0 > 1e6, "the start must overlap: max force {g0:e}");
+    let params = Params { ftol: 1e-6, max_iterations: 3000, ..Default::default() };
+    for method in Method::ALL {
+        let (x, r) = run(&model, method, TipMode::Axis, x0.clone(), &params);
+        println!("{}: {:?} {} ({} it)", r.method, r.status, r.message, r.iterations);
+        assert_honest(method.key(), &model, TipMode::Axis, &x, &r, params.ftol);
+        if method == Method::Newton {
+            assert_eq!(r.status, Termination::Converged, "{}", r.message);
+        }
+    }
+}
+
+#[test]
+fn a_load_that_pulls_the_sheet_through_never_converges() {
+    // far beyond what a ring of radius 3 can hold for a sheet of radius 6
+    let model = small(2e6);
+    let params = Params { ftol: 1e-6, max_iterations: 300, ..Default::default() };
+    for method in Method::ALL {
+        let (x, r) = run(&model, method, TipMode::Axis, model.mesh.positions.clone(), &params);
+        println!("{}: {:?} {}; tip z {}", r.method, r.status, r.message, r.tip_z);
+        assert_ne!(r.status, Termination::Converged, "{} claims an equilibrium at F = 2e6", r.method);
+        assert_honest(method.key(), &model, TipMode::Axis, &x, &r, params.ftol);
+        assert!(!r.message.is_empty());
+    }
+}
