@@ -20,6 +20,7 @@ pub mod neighbor;
 pub mod rng;
 pub mod minimize;
 pub mod ordering;
+pub mod plot;
 pub mod scene;
 pub mod sparse_cholesky;
 pub mod stability;

@@ -31,6 +31,26 @@ pub enum Command {
 pub enum BenchCommand {
     /// Time energy+gradient and one Hessian-vector product.
     Eval(BenchEvalArgs),
+    /// Every minimizer (and LAMMPS cg, fire) from the same start: time to each tolerance, chart.
+    Minimize(BenchMinimizeArgs),
+}
+
+#[derive(Args, Debug)]
+pub struct BenchMinimizeArgs {
+    /// Scenes (default: problems/bench/minimize_{below_fc,large_load,fold}.toml).
+    pub scenes: Vec<PathBuf>,
+    /// Output directory for minimize_bench.csv and the charts.
+    #[arg(long, default_value = "target/bench/minimize")]
+    pub out: PathBuf,
+    /// Methods (default: all).
+    #[arg(long, value_enum, value_delimiter = ',')]
+    pub methods: Vec<crate::minimize::Method>,
+    /// Wall-clock limit per method (seconds).
+    #[arg(long, default_value_t = 60.0)]
+    pub time_limit: f64,
+    /// Skip the LAMMPS baselines.
+    #[arg(long)]
+    pub no_lammps: bool,
 }
 
 #[derive(Args, Debug, Clone)]

@@ -1,5 +1,6 @@
 //! The command-line interface: one module per subcommand. `anyhow` only here.
 pub mod bench;
+pub mod bench_minimize;
 pub mod cli;
 pub mod eval;
 pub mod export;
@@ -21,6 +22,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::ExportLammps(a) => export::run(a),
         Command::Minimize(a) => minimize::run(a),
         Command::Bench { what: BenchCommand::Eval(a) } => bench::run_eval(a),
+        Command::Bench { what: BenchCommand::Minimize(a) } => bench_minimize::run(a),
     }
 }
 

@@ -1,10 +1,11 @@
 //! Minimizers behind one driver ([`driver::minimize`]): FIRE, nonlinear CG,
-//! L-BFGS, Newton-CG with a trust region, and Newton on the sparse Hessian.
+//! L-BFGS (dcone's and argmin's), Newton-CG with a trust region, and Newton on the sparse Hessian.
 //! Methods are named by string tags in one registry ([`Method`]).
 pub mod cg;
 pub mod driver;
 pub mod fire;
 pub mod lbfgs;
+pub mod lbfgs_argmin;
 pub mod line_search;
 pub mod newton;
 pub mod newton_cg;
@@ -22,18 +23,20 @@ pub enum Method {
     Newton,
     NewtonCg,
     Lbfgs,
+    LbfgsArgmin,
     Cg,
     Fire,
 }
 
 impl Method {
-    pub const ALL: [Method; 5] = [Method::Newton, Method::NewtonCg, Method::Lbfgs, Method::Cg, Method::Fire];
+    pub const ALL: [Method; 6] = [Method::Newton, Method::NewtonCg, Method::Lbfgs, Method::LbfgsArgmin, Method::Cg, Method::Fire];
 
     pub fn build(self) -> Box<dyn Minimizer> {
         match self {
             Method::Newton => Box::new(newton::Newton::default()),
             Method::NewtonCg => Box::new(newton_cg::NewtonCg::default()),
             Method::Lbfgs => Box::new(lbfgs::Lbfgs::default()),
+            Method::LbfgsArgmin => Box::new(lbfgs_argmin::ArgminLbfgs::default()),
             Method::Cg => Box::new(cg::Cg::default()),
             Method::Fire => Box::new(fire::Fire::default()),
         }
@@ -44,6 +47,7 @@ impl Method {
             Method::Newton => "newton",
             Method::NewtonCg => "newton-cg",
             Method::Lbfgs => "lbfgs",
+            Method::LbfgsArgmin => "lbfgs-argmin",
             Method::Cg => "cg",
             Method::Fire => "fire",
         }

@@ -6,7 +6,7 @@
 //! direction); the step is capped in displacement and backtracked on the
 //! energy, judged by the force once energy changes are round-off.
 use super::driver::{Minimizer, State, Step, Termination};
-use super::problem::{axpy, dot, max_step, norm, Problem};
+use super::problem::{axpy, dot, max_force, max_step, norm, Problem};
 use crate::sparse_cholesky::Cholesky;
 
 pub struct Newton {
@@ -16,11 +16,14 @@ pub struct Newton {
     failures: usize,
     /// consecutive full steps at the current shift
     full_steps: usize,
+    /// smallest max force seen, and iterations since it last fell by 10 %
+    best_force: f64,
+    since_best: usize,
 }
 
 impl Default for Newton {
     fn default() -> Self {
-        Newton { mu: 0.0, max_displacement: 0.5, cholesky: Cholesky::default(), failures: 0, full_steps: 0 }
+        Newton { mu: 0.0, max_displacement: 0.5, cholesky: Cholesky::default(), failures: 0, full_steps: 0, best_force: f64::INFINITY, since_best: 0 }
     }
 }
 
@@ -30,6 +33,23 @@ impl Minimizer for Newton {
     }
 
     fn step(&mut self, p: &Problem, s: &mut State) -> Step {
+        // Newton converges quadratically until the force reaches the round-off
+        // floor of the gradient (about k * 1e-16 * d per bond, ~1e-10 here);
+        // below it, steps only shuffle noise (counted only once the force is
+        // below 1e-6, far into the quadratic phase)
+        let f = max_force(&s.g);
+        if f < 0.9 * self.best_force {
+            self.best_force = f;
+            self.since_best = 0;
+        } else if f < 1e-6 {
+            self.since_best += 1;
+            if self.since_best >= 10 {
+                return Step::Fail(
+                    Termination::Stalled,
+                    format!("the max force stopped decreasing at {:.2e} (10 Newton steps without a 10 % gain): the round-off floor of the forces; ask for a larger ftol", self.best_force),
+                );
+            }
+        }
         let h = p.hessian(&s.x, 0.0);
         let diag_scale = {
             let (cp, ri, v) = (h.symbolic().col_ptr(), h.symbolic().row_idx(), h.val());

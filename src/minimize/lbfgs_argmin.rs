@@ -1,0 +1,80 @@
+//! argmin's L-BFGS (More-Thuente line search), driven one iteration at a
+//! time by dcone's driver through argmin's `Solver::next_iter`, so it obeys
+//! the same stopping rules and counters as the other methods. The model is
+//! wrapped as argmin's `CostFunction` and `Gradient`; argmin asks for energy
+//! and gradient separately, so each trial point costs two evaluations.
+use super::driver::{Minimizer, State, Step, Termination};
+use super::problem::Problem;
+use argmin::core::{CostFunction, Error as ArgminError, Gradient, IterState, Problem as ArgminProblem, Solver, State as _};
+use argmin::solver::linesearch::MoreThuenteLineSearch;
+use argmin::solver::quasinewton::LBFGS;
+
+type Vector = Vec<f64>;
+type Iter = IterState<Vector, Vector, (), (), (), f64>;
+
+struct Op<'p, 'm>(&'p Problem<'m>);
+
+impl CostFunction for Op<'_, '_> {
+    type Param = Vector;
+    type Output = f64;
+    fn cost(&self, x: &Vector) -> Result<f64, ArgminError> {
+        Ok(self.0.energy(x))
+    }
+}
+
+impl Gradient for Op<'_, '_> {
+    type Param = Vector;
+    type Gradient = Vector;
+    fn gradient(&self, x: &Vector) -> Result<Vector, ArgminError> {
+        let mut g = vec![0.0; x.len()];
+        self.0.energy_gradient(x, &mut g);
+        Ok(g)
+    }
+}
+
+pub struct ArgminLbfgs {
+    pub memory: usize,
+    solver: Option<LBFGS<MoreThuenteLineSearch<Vector, Vector, f64>, Vector, Vector, f64>>,
+    state: Option<Iter>,
+}
+
+impl Default for ArgminLbfgs {
+    fn default() -> Self {
+        ArgminLbfgs { memory: 10, solver: None, state: None }
+    }
+}
+
+impl Minimizer for ArgminLbfgs {
+    fn name(&self) -> &'static str {
+        "lbfgs-argmin"
+    }
+
+    fn step(&mut self, p: &Problem, s: &mut State) -> Step {
+        let mut problem = ArgminProblem::new(Op(p));
+        if self.solver.is_none() {
+            let mut solver = LBFGS::new(MoreThuenteLineSearch::new(), self.memory);
+            let st = Iter::new().param(s.x.clone()).cost(s.e).gradient(s.g.clone());
+            match solver.init(&mut problem, st) {
+                Ok((st, _)) => self.state = Some(st),
+                Err(e) => return Step::Fail(Termination::LineSearchFailed, format!("argmin L-BFGS init: {e}")),
+            }
+            self.solver = Some(solver);
+        }
+        let solver = self.solver.as_mut().expect("solver");
+        let st = self.state.take().expect("state");
+        match solver.next_iter(&mut problem, st) {
+            Ok((mut st, _)) => {
+                if let (Some(x), Some(g)) = (st.take_param(), st.take_gradient()) {
+                    s.e = st.get_cost();
+                    s.x = x.clone();
+                    s.g = g.clone();
+                    self.state = Some(st.param(x).gradient(g));
+                    Step::Continue
+                } else {
+                    Step::Fail(Termination::Stalled, "argmin L-BFGS returned no iterate".into())
+                }
+            }
+            Err(e) => Step::Fail(Termination::LineSearchFailed, format!("argmin L-BFGS: {e}; try --method lbfgs or newton")),
+        }
+    }
+}
