@@ -7,7 +7,7 @@
 use super::cli::BenchMinimizeArgs;
 use super::export::export;
 use super::load_model;
-use crate::io::lammps_run::run_lmp;
+use crate::io::lammps_run::run_lmp_keep_log;
 use crate::io::write_atomic;
 use crate::minimize::{minimize, Method, Params, Problem, TipMode};
 use crate::plot::{line_chart, Chart, Series};
@@ -50,7 +50,7 @@ fn lammps_run(scene: &Scene, model: &crate::Model, x0: &[f64], style: &str, time
         -model.load.force
     );
     write_atomic(&dir.join("in.bench_min"), &script)?;
-    let log = run_lmp(dir, "in.bench_min")?;
+    let (log, error) = run_lmp_keep_log(dir, "in.bench_min")?;
     let mut samples = Vec::new();
     let mut cols: Vec<String> = Vec::new();
     for line in log.lines() {
@@ -67,11 +67,19 @@ fn lammps_run(scene: &Scene, model: &crate::Model, x0: &[f64], style: &str, time
                 continue;
             }
         }
-        if !cols.is_empty() && !t.is_empty() {
+        // warnings interleave with the thermo rows; only the loop summary ends them
+        if line.starts_with("Loop time") {
             cols.clear();
         }
     }
-    let stop = log.lines().find(|l| l.contains("Stopping criterion")).map(|l| l.split('=').nth(1).unwrap_or("").trim().to_string()).unwrap_or_else(|| "no stopping line".into());
+    let stop = match (&error, log.lines().find(|l| l.contains("Stopping criterion"))) {
+        (Some(_), _) => {
+            let line = log.lines().find(|l| l.contains("ERROR")).unwrap_or("ERROR");
+            format!("LAMMPS error: {}", line.trim_start_matches("ERROR:").trim().chars().take(60).collect::<String>())
+        }
+        (None, Some(l)) => l.split('=').nth(1).unwrap_or("").trim().to_string(),
+        (None, None) => "no stopping line".into(),
+    };
     let converged = stop == "force tolerance";
     Ok(Run { label: format!("LAMMPS {style}"), samples, status: stop, converged })
 }

@@ -152,14 +152,7 @@ pub fn write_data(mesh: &Mesh, x: &[f64], ring: &[[f64; 3]], k: f64, title: &str
         });
         bond_type.push(t);
     }
-    let mut lo = [f64::INFINITY; 3];
-    let mut hi = [f64::NEG_INFINITY; 3];
-    for p in x.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).chain(ring.iter().copied()) {
-        for a in 0..3 {
-            lo[a] = lo[a].min(p[a]);
-            hi[a] = hi[a].max(p[a]);
-        }
-    }
+    let (lo, hi) = super::bounds(x, ring);
     let mut s = String::new();
     let _ = writeln!(s, "LAMMPS data file: {title}\n");
     let _ = writeln!(s, "{} atoms\n{} bonds\n{} dihedrals", n + ring.len(), mesh.topology.bonds.len(), mesh.topology.hinges.len());

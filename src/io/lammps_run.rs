@@ -16,6 +16,16 @@ pub fn lmp_available() -> bool {
 
 /// Runs `lmp -in script` in `dir` on one rank; returns the log text.
 pub fn run_lmp(dir: &Path, script: &str) -> Result<String> {
+    let (log, err) = run_lmp_keep_log(dir, script)?;
+    match err {
+        Some(e) => Err(e),
+        None => Ok(log),
+    }
+}
+
+/// As [`run_lmp`], but a run that LAMMPS ended with an error still returns
+/// its log, with the error beside it (a failing baseline is shown failing).
+pub fn run_lmp_keep_log(dir: &Path, script: &str) -> Result<(String, Option<Error>)> {
     let out = Command::new(lmp_binary())
         .args(["-in", script, "-log", "log.lammps", "-screen", "none", "-nocite"])
         .current_dir(dir)
@@ -27,13 +37,11 @@ pub fn run_lmp(dir: &Path, script: &str) -> Result<String> {
         })?;
     let log = std::fs::read_to_string(dir.join("log.lammps")).unwrap_or_default();
     if !out.status.success() || log.contains("ERROR") {
-        let tail: Vec<&str> = log.lines().rev().take(8).collect();
-        return Err(Error::External {
-            program: lmp_binary(),
-            message: format!("{} failed in {}: {}", script, dir.display(), tail.into_iter().rev().collect::<Vec<_>>().join(" | ")),
-        });
+        let what = log.lines().find(|l| l.contains("ERROR")).unwrap_or("no ERROR line; see the log").to_string();
+        let e = Error::External { program: lmp_binary(), message: format!("{} failed in {}: {what}", script, dir.display()) };
+        return Ok((log, Some(e)));
     }
-    Ok(log)
+    Ok((log, None))
 }
 
 /// The last thermo row of a log, keyed by the column names of its header.

@@ -17,3 +17,16 @@ pub fn write_atomic(path: &Path, text: &str) -> Result<()> {
     std::fs::write(&tmp, text).map_err(|e| Error::io(&tmp, e))?;
     std::fs::rename(&tmp, path).map_err(|e| Error::io(path, e))
 }
+
+/// Bounding box `(lo, hi)` of the sheet coordinates `x` and the ring vertices.
+pub fn bounds(x: &[f64], ring: &[[f64; 3]]) -> ([f64; 3], [f64; 3]) {
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for p in x.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).chain(ring.iter().copied()) {
+        for a in 0..3 {
+            lo[a] = lo[a].min(p[a]);
+            hi[a] = hi[a].max(p[a]);
+        }
+    }
+    (lo, hi)
+}

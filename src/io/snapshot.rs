@@ -55,14 +55,7 @@ impl Snapshot {
 pub fn lammps_dump(ids: &[usize], x: &[f64], force: &[f64], ring: &[[f64; 3]], step: usize) -> String {
     use std::fmt::Write as _;
     let n = x.len() / 3;
-    let mut lo = [f64::INFINITY; 3];
-    let mut hi = [f64::NEG_INFINITY; 3];
-    for p in x.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).chain(ring.iter().copied()) {
-        for a in 0..3 {
-            lo[a] = lo[a].min(p[a]);
-            hi[a] = hi[a].max(p[a]);
-        }
-    }
+    let (lo, hi) = super::bounds(x, ring);
     let mut s = String::with_capacity(90 * (n + ring.len()));
     let _ = writeln!(s, "ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ATOMS\n{}\nITEM: BOX BOUNDS ss ss ss", n + ring.len());
     for a in 0..3 {

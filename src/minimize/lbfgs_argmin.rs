@@ -12,13 +12,32 @@ use argmin::solver::quasinewton::LBFGS;
 type Vector = Vec<f64>;
 type Iter = IterState<Vector, Vector, (), (), (), f64>;
 
-struct Op<'p, 'm>(&'p Problem<'m>);
+/// Evaluations allowed in one argmin iteration: its More-Thuente search has
+/// no limit of its own when driven step by step, and in the energy's
+/// round-off it can search forever.
+const EVALS_PER_ITERATION: usize = 200;
+
+struct Op<'p, 'm> {
+    p: &'p Problem<'m>,
+    evals: std::cell::Cell<usize>,
+}
+
+impl Op<'_, '_> {
+    fn budget(&self) -> Result<(), ArgminError> {
+        self.evals.set(self.evals.get() + 1);
+        if self.evals.get() > EVALS_PER_ITERATION {
+            return Err(ArgminError::msg(format!("its line search used more than {EVALS_PER_ITERATION} evaluations in one iteration")));
+        }
+        Ok(())
+    }
+}
 
 impl CostFunction for Op<'_, '_> {
     type Param = Vector;
     type Output = f64;
     fn cost(&self, x: &Vector) -> Result<f64, ArgminError> {
-        Ok(self.0.energy(x))
+        self.budget()?;
+        Ok(self.p.energy(x))
     }
 }
 
@@ -26,8 +45,9 @@ impl Gradient for Op<'_, '_> {
     type Param = Vector;
     type Gradient = Vector;
     fn gradient(&self, x: &Vector) -> Result<Vector, ArgminError> {
+        self.budget()?;
         let mut g = vec![0.0; x.len()];
-        self.0.energy_gradient(x, &mut g);
+        self.p.energy_gradient(x, &mut g);
         Ok(g)
     }
 }
@@ -50,7 +70,7 @@ impl Minimizer for ArgminLbfgs {
     }
 
     fn step(&mut self, p: &Problem, s: &mut State) -> Step {
-        let mut problem = ArgminProblem::new(Op(p));
+        let mut problem = ArgminProblem::new(Op { p, evals: std::cell::Cell::new(0) });
         if self.solver.is_none() {
             let mut solver = LBFGS::new(MoreThuenteLineSearch::new(), self.memory);
             let st = Iter::new().param(s.x.clone()).cost(s.e).gradient(s.g.clone());
@@ -71,7 +91,13 @@ impl Minimizer for ArgminLbfgs {
                     self.state = Some(st.param(x).gradient(g));
                     Step::Continue
                 } else {
-                    Step::Fail(Termination::Stalled, "argmin L-BFGS returned no iterate".into())
+                    let used = problem.problem.as_ref().map_or(0, |o| o.evals.get());
+                    let why = if used > EVALS_PER_ITERATION {
+                        format!("argmin L-BFGS: its More-Thuente line search used more than {EVALS_PER_ITERATION} evaluations in one iteration (energy round-off); try --method lbfgs or newton")
+                    } else {
+                        "argmin L-BFGS returned no iterate".to_string()
+                    };
+                    Step::Fail(Termination::LineSearchFailed, why)
                 }
             }
             Err(e) => Step::Fail(Termination::LineSearchFailed, format!("argmin L-BFGS: {e}; try --method lbfgs or newton")),

@@ -9,6 +9,7 @@ pub mod lbfgs_argmin;
 pub mod line_search;
 pub mod newton;
 pub mod newton_cg;
+pub mod newton_pcg;
 pub mod problem;
 
 pub use driver::{minimize, Minimizer, Params, Progress, Report, Termination};
@@ -21,6 +22,7 @@ use serde::{Deserialize, Serialize};
 #[serde(rename_all = "kebab-case")]
 pub enum Method {
     Newton,
+    NewtonPcg,
     NewtonCg,
     Lbfgs,
     LbfgsArgmin,
@@ -29,11 +31,12 @@ pub enum Method {
 }
 
 impl Method {
-    pub const ALL: [Method; 6] = [Method::Newton, Method::NewtonCg, Method::Lbfgs, Method::LbfgsArgmin, Method::Cg, Method::Fire];
+    pub const ALL: [Method; 7] = [Method::Newton, Method::NewtonPcg, Method::NewtonCg, Method::Lbfgs, Method::LbfgsArgmin, Method::Cg, Method::Fire];
 
     pub fn build(self) -> Box<dyn Minimizer> {
         match self {
             Method::Newton => Box::new(newton::Newton::default()),
+            Method::NewtonPcg => Box::new(newton_pcg::NewtonPcg::default()),
             Method::NewtonCg => Box::new(newton_cg::NewtonCg::default()),
             Method::Lbfgs => Box::new(lbfgs::Lbfgs::default()),
             Method::LbfgsArgmin => Box::new(lbfgs_argmin::ArgminLbfgs::default()),
@@ -45,6 +48,7 @@ impl Method {
     pub fn key(self) -> &'static str {
         match self {
             Method::Newton => "newton",
+            Method::NewtonPcg => "newton-pcg",
             Method::NewtonCg => "newton-cg",
             Method::Lbfgs => "lbfgs",
             Method::LbfgsArgmin => "lbfgs-argmin",

@@ -54,7 +54,16 @@ where
         (x0, x1, y0, y1) = (0.0, 1.0, 0.0, 1.0);
     }
     let (dx, dy) = ((x1 - x0).max(1e-9) * 0.05, (y1 - y0).max(1e-9) * 0.05);
-    let lab = |log: bool, v: f64| if log { format!("1e{:.0}", v) } else { format!("{v:.3}") };
+    // log axes: label whole decades only
+    let lab = |log: bool, v: f64| {
+        if !log {
+            format!("{v:.3}")
+        } else if (v - v.round()).abs() < 1e-6 {
+            format!("1e{}", v.round() as i64)
+        } else {
+            String::new()
+        }
+    };
     let mut c = ChartBuilder::on(&root)
         .caption(chart.title, ("sans-serif", 22))
         .margin(12)

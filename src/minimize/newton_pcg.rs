@@ -1,0 +1,117 @@
+//! Inexact Newton whose linear solves are preconditioned CG on exact
+//! Hessian-vector products, preconditioned by a sparse Cholesky factor of an
+//! earlier (lagged) Hessian: the factorization of [`super::newton`] reused
+//! across iterations, refreshed only when the inner CG needs more than
+//! `refactor_after` iterations (the preconditioner has gone stale) or a step
+//! fails. Where a factorization costs many Hessian-vector products (large
+//! sheets) this trades factorizations for cheap products.
+use super::driver::{Minimizer, State, Step, Termination};
+use super::newton::{backtrack, diagonal_scale, factor_shifted, StallWatch};
+use super::problem::{dot, norm, Problem};
+use crate::sparse_cholesky::Cholesky;
+
+pub struct NewtonPcg {
+    pub max_inner: usize,
+    pub refactor_after: usize,
+    pub max_displacement: f64,
+    cholesky: Cholesky,
+    factored: bool,
+    mu: f64,
+    last_inner: usize,
+    g0_norm: f64,
+    failures: usize,
+    stall: StallWatch,
+}
+
+impl Default for NewtonPcg {
+    fn default() -> Self {
+        NewtonPcg {
+            max_inner: 100,
+            refactor_after: 12,
+            max_displacement: 0.5,
+            cholesky: Cholesky::default(),
+            factored: false,
+            mu: 0.0,
+            last_inner: 0,
+            g0_norm: 0.0,
+            failures: 0,
+            stall: StallWatch::default(),
+        }
+    }
+}
+
+impl Minimizer for NewtonPcg {
+    fn name(&self) -> &'static str {
+        "newton-pcg"
+    }
+
+    fn step(&mut self, p: &Problem, s: &mut State) -> Step {
+        if let Some(fail) = self.stall.check(&s.g) {
+            return fail;
+        }
+        let n = s.x.len();
+        if !self.factored || self.last_inner > self.refactor_after || self.failures > 0 {
+            let h = p.hessian(&s.x, 0.0);
+            let mu_min = 1e-9 * diagonal_scale(&h);
+            let start = if self.failures > 0 { (16.0 * self.mu).max(1e3 * mu_min) } else { self.mu / 16.0 };
+            let Some(mu) = factor_shifted(p, &mut self.cholesky, &h, if start < mu_min { 0.0 } else { start }, mu_min, &s.x) else {
+                return Step::Fail(Termination::Stalled, "no shift made the Hessian factorizable; try --method newton-cg".into());
+            };
+            self.mu = mu;
+            self.factored = true;
+        }
+        let gnorm = norm(&s.g);
+        if self.g0_norm == 0.0 {
+            self.g0_norm = gnorm;
+        }
+        let eta = 0.5f64.min((gnorm / self.g0_norm).sqrt()).max(1e-12);
+        // PCG on H d = -g with M = lagged (H + mu I)
+        let mut d = vec![0.0; n];
+        let mut r: Vec<f64> = s.g.iter().map(|v| -v).collect();
+        let mut z = r.clone();
+        self.cholesky.solve(&mut z);
+        p.project(&mut z);
+        let mut dir = z.clone();
+        let mut rz = dot(&r, &z);
+        let mut hd = vec![0.0; n];
+        let mut inner = 0;
+        while inner < self.max_inner {
+            inner += 1;
+            p.hvp(&s.x, &dir, &mut hd);
+            let kappa = dot(&dir, &hd);
+            if kappa <= 0.0 {
+                if inner == 1 {
+                    d = dir.clone(); // negative curvature at once: the preconditioned gradient step
+                }
+                break;
+            }
+            let alpha = rz / kappa;
+            for i in 0..n {
+                d[i] += alpha * dir[i];
+                r[i] -= alpha * hd[i];
+            }
+            if norm(&r) <= eta * gnorm {
+                break;
+            }
+            z.copy_from_slice(&r);
+            self.cholesky.solve(&mut z);
+            p.project(&mut z);
+            let rz1 = dot(&r, &z);
+            let beta = rz1 / rz;
+            rz = rz1;
+            for i in 0..n {
+                dir[i] = z[i] + beta * dir[i];
+            }
+        }
+        self.last_inner = inner;
+        if backtrack(p, s, d, self.max_displacement).is_some() {
+            self.failures = 0;
+            return Step::Continue;
+        }
+        self.failures += 1;
+        if self.failures < 8 {
+            return Step::Continue;
+        }
+        Step::Fail(Termination::LineSearchFailed, "no decrease along the preconditioned Newton step, 8 times; try --method newton".into())
+    }
+}
