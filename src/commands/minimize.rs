@@ -14,7 +14,7 @@ use std::time::Duration;
 pub struct MinimizeOutput {
     #[serde(flatten)]
     pub report: Report,
-    /// `converged` or why not (the same as `status`, for scripts that read either).
+    /// Tip force F along -z.
     pub force: f64,
     /// `axis` or `free`.
     pub tip: crate::minimize::TipMode,
@@ -60,7 +60,7 @@ pub fn run(a: MinimizeArgs) -> anyhow::Result<()> {
             last_print = std::time::Instant::now();
             let line = format!(
                 "{}: iteration {} evaluations {} energy {:.12e} max force {:.3e} ({:.1} s)",
-                m_name(method),
+                method.key(),
                 pr.iteration,
                 pr.evaluations,
                 pr.energy,
@@ -134,8 +134,4 @@ pub fn run(a: MinimizeArgs) -> anyhow::Result<()> {
         std::process::exit(3);
     }
     Ok(())
-}
-
-fn m_name(m: crate::minimize::Method) -> &'static str {
-    m.key()
 }

@@ -94,22 +94,18 @@ impl HoleSmooth {
     }
 
     fn local(&self, rho: f64, z: f64, second: bool) -> Local {
+        if !second {
+            // first derivatives: one dual evaluation per variable
+            let r = self.u(Dual::new(rho, 1.0), Dual::new(z, 0.0));
+            let zz = self.u(Dual::new(rho, 0.0), Dual::new(z, 1.0));
+            return Local { u: r.re, ur: r.eps, uz: zz.eps, ..Default::default() };
+        }
         type D2 = Dual<Dual<f64>>;
         let hd = |a: f64, u1: f64, u2: f64| -> D2 { Dual::new(Dual::new(a, u1), Dual::new(u2, 0.0)) };
         let rr = self.u(hd(rho, 1.0, 1.0), hd(z, 0.0, 0.0));
-        let mut l = Local { u: rr.re.re, ur: rr.re.eps, ..Default::default() };
-        if second {
-            l.urr = rr.eps.eps;
-            let rz = self.u(hd(rho, 1.0, 0.0), hd(z, 0.0, 1.0));
-            l.urz = rz.eps.eps;
-            let zz = self.u(hd(rho, 0.0, 0.0), hd(z, 1.0, 1.0));
-            l.uz = zz.re.eps;
-            l.uzz = zz.eps.eps;
-        } else {
-            let g = self.u(Dual::new(rho, 0.0), Dual::new(z, 1.0));
-            l.uz = g.eps;
-        }
-        l
+        let rz = self.u(hd(rho, 1.0, 0.0), hd(z, 0.0, 1.0));
+        let zz = self.u(hd(rho, 0.0, 0.0), hd(z, 1.0, 1.0));
+        Local { u: rr.re.re, ur: rr.re.eps, uz: zz.re.eps, urr: rr.eps.eps, urz: rz.eps.eps, uzz: zz.eps.eps }
     }
 
     /// Cartesian gradient and Hessian of one vertex.
