@@ -114,3 +114,40 @@ fn every_shipped_scene_evaluates() {
         assert!(out.status.success(), "{}: {}", p.display(), String::from_utf8_lossy(&out.stderr));
     }
 }
+
+#[test]
+fn minimize_json_keys_outputs_and_restart_from_a_snapshot() {
+    let dir = tmp("min-out");
+    let out = dcone(&["minimize", "problems/quickstart.toml", "--json", "--out", dir.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert_eq!(text.trim().lines().count(), 1, "exactly one JSON object");
+    let v: serde_json::Value = serde_json::from_str(text.trim()).unwrap();
+    for key in ["status", "iterations", "evaluations", "energy", "max_force", "force_norm", "tip_z", "lambda_min", "seconds"] {
+        assert!(v.get(key).is_some(), "missing key {key}");
+    }
+    assert_eq!(v["status"], "converged");
+    assert_eq!(v["stationary_point"], "minimum");
+    assert!(v["max_force"].as_f64().unwrap() <= 1e-6);
+    for f in ["final.snapshot.json", "final.dump", "report.json", "mode.snapshot.json"] {
+        assert!(dir.join(f).exists(), "{f} missing");
+    }
+    // a restart from the converged snapshot converges at once to the same energy
+    let snap = dir.join("final.snapshot.json");
+    let out = dcone(&["minimize", "problems/quickstart.toml", "--json", "--from", snap.to_str().unwrap(), "--no-stability"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let w: serde_json::Value = serde_json::from_str(String::from_utf8(out.stdout).unwrap().trim()).unwrap();
+    assert_eq!(w["iterations"], 0);
+    assert_eq!(w["energy"], v["energy"]);
+    // not converged: exit status 3 and a status that says why
+    let out = dcone(&["minimize", "problems/quickstart.toml", "--json", "--method", "fire", "--max-iterations", "5", "--no-stability"]);
+    assert_eq!(out.status.code(), Some(3));
+    let w: serde_json::Value = serde_json::from_str(String::from_utf8(out.stdout).unwrap().trim()).unwrap();
+    assert_eq!(w["status"], "max_iterations");
+    // a snapshot of another sheet is refused with the sizes named
+    let bad = tmp("other.snapshot.json");
+    std::fs::write(&bad, r#"{"format":"dcone-snapshot-1","n_vertices":2,"force":0.0,"x":[0,0,0,1,0,0]}"#).unwrap();
+    let out = dcone(&["minimize", "problems/quickstart.toml", "--from", bad.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && err.contains("--from n_vertices") && err.contains("1159"), "{err}");
+}

@@ -1,5 +1,6 @@
 //! dcone's own snapshot: the sheet's coordinates with enough context to be
-//! read back (`--from`), as JSON.
+//! read back (`--from`), as JSON; coordinates round-trip exactly (serde_json
+//! with `float_roundtrip`: its default parser may be off by one ulp).
 use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
