@@ -3,6 +3,7 @@
 //! Hessian-vector product, later ones start at alpha = 1.
 use super::driver::{Minimizer, State, Step, Termination};
 use super::line_search::{wolfe, LsParams};
+use super::preconditioner::LaggedCholesky;
 use super::problem::{dot, Problem};
 use std::collections::VecDeque;
 
@@ -10,16 +11,26 @@ pub struct Lbfgs {
     pub memory: usize,
     pairs: VecDeque<(Vec<f64>, Vec<f64>, f64)>,
     pub ls: LsParams,
+    /// `lbfgs-chol`: the initial inverse Hessian of the two-loop recursion is
+    /// a lagged sparse Cholesky factor instead of a scaled identity.
+    pub preconditioner: Option<LaggedCholesky>,
 }
 
 impl Default for Lbfgs {
     fn default() -> Self {
-        Lbfgs { memory: 10, pairs: VecDeque::new(), ls: LsParams::default() }
+        Lbfgs { memory: 10, pairs: VecDeque::new(), ls: LsParams::default(), preconditioner: None }
     }
 }
 
 impl Lbfgs {
-    fn direction(&self, g: &[f64]) -> Vec<f64> {
+    /// L-BFGS with `H0 = (H(x_k) + mu I)^-1`, refreshed every `every` iterations.
+    pub fn preconditioned(every: usize) -> Self {
+        Lbfgs { preconditioner: Some(LaggedCholesky::new(every)), ..Default::default() }
+    }
+}
+
+impl Lbfgs {
+    fn direction(&mut self, p: &Problem, x: &[f64], g: &[f64]) -> Vec<f64> {
         let mut q = g.to_vec();
         let mut alphas = Vec::with_capacity(self.pairs.len());
         for (s, y, rho) in self.pairs.iter().rev() {
@@ -29,9 +40,18 @@ impl Lbfgs {
             }
             alphas.push(a);
         }
-        if let Some((s, y, _)) = self.pairs.back() {
-            let gamma = dot(s, y) / dot(y, y);
-            q.iter_mut().for_each(|v| *v *= gamma);
+        match self.preconditioner.as_mut() {
+            Some(m) => {
+                if let Some(z) = m.apply(p, x, &q) {
+                    q = z;
+                }
+            }
+            None => {
+                if let Some((s, y, _)) = self.pairs.back() {
+                    let gamma = dot(s, y) / dot(y, y);
+                    q.iter_mut().for_each(|v| *v *= gamma);
+                }
+            }
         }
         for ((s, y, rho), a) in self.pairs.iter().zip(alphas.iter().rev()) {
             let b = rho * dot(y, &q);
@@ -46,16 +66,16 @@ impl Lbfgs {
 
 impl Minimizer for Lbfgs {
     fn name(&self) -> &'static str {
-        "lbfgs"
+        if self.preconditioner.is_some() { "lbfgs-chol" } else { "lbfgs" }
     }
 
     fn step(&mut self, p: &Problem, s: &mut State) -> Step {
-        let mut d = self.direction(&s.g);
+        let mut d = self.direction(p, &s.x, &s.g);
         if dot(&d, &s.g) >= 0.0 {
             self.pairs.clear();
             d = s.g.iter().map(|v| -v).collect();
         }
-        let alpha0 = if self.pairs.is_empty() {
+        let alpha0 = if self.pairs.is_empty() && self.preconditioner.is_none() {
             let mut hd = vec![0.0; d.len()];
             p.hvp(&s.x, &d, &mut hd);
             let c = dot(&d, &hd);
@@ -79,11 +99,15 @@ impl Minimizer for Lbfgs {
                 s.g = pt.g;
                 Step::Continue
             }
-            Err(_) if !self.pairs.is_empty() => {
-                self.pairs.clear(); // retry from steepest descent
+            Err(_) if !self.pairs.is_empty() || self.preconditioner.as_ref().is_some_and(|m| m.is_stale()) => {
+                // retry from (preconditioned) steepest descent, with a fresh factor
+                self.pairs.clear();
+                if let Some(m) = self.preconditioner.as_mut() {
+                    m.invalidate();
+                }
                 Step::Continue
             }
-            Err(why) => Step::Fail(Termination::LineSearchFailed, format!("lbfgs line search failed along -g: {why}; try --method newton")),
+            Err(why) => Step::Fail(Termination::LineSearchFailed, format!("{} line search failed along the steepest-descent direction: {why}; try --method newton", self.name())),
         }
     }
 }

@@ -10,6 +10,7 @@ pub mod line_search;
 pub mod newton;
 pub mod newton_cg;
 pub mod newton_pcg;
+pub mod preconditioner;
 pub mod problem;
 
 pub use driver::{minimize, Minimizer, Params, Progress, Report, Termination};
@@ -25,13 +26,16 @@ pub enum Method {
     NewtonPcg,
     NewtonCg,
     Lbfgs,
+    LbfgsChol,
     LbfgsArgmin,
     Cg,
+    CgChol,
     Fire,
 }
 
 impl Method {
-    pub const ALL: [Method; 7] = [Method::Newton, Method::NewtonPcg, Method::NewtonCg, Method::Lbfgs, Method::LbfgsArgmin, Method::Cg, Method::Fire];
+    pub const ALL: [Method; 9] =
+        [Method::Newton, Method::NewtonPcg, Method::NewtonCg, Method::Lbfgs, Method::LbfgsChol, Method::LbfgsArgmin, Method::Cg, Method::CgChol, Method::Fire];
 
     pub fn build(self) -> Box<dyn Minimizer> {
         match self {
@@ -39,8 +43,10 @@ impl Method {
             Method::NewtonPcg => Box::new(newton_pcg::NewtonPcg::default()),
             Method::NewtonCg => Box::new(newton_cg::NewtonCg::default()),
             Method::Lbfgs => Box::new(lbfgs::Lbfgs::default()),
+            Method::LbfgsChol => Box::new(lbfgs::Lbfgs::preconditioned(20)),
             Method::LbfgsArgmin => Box::new(lbfgs_argmin::ArgminLbfgs::default()),
             Method::Cg => Box::new(cg::Cg::default()),
+            Method::CgChol => Box::new(cg::Cg::preconditioned(20)),
             Method::Fire => Box::new(fire::Fire::default()),
         }
     }
@@ -51,8 +57,10 @@ impl Method {
             Method::NewtonPcg => "newton-pcg",
             Method::NewtonCg => "newton-cg",
             Method::Lbfgs => "lbfgs",
+            Method::LbfgsChol => "lbfgs-chol",
             Method::LbfgsArgmin => "lbfgs-argmin",
             Method::Cg => "cg",
+            Method::CgChol => "cg-chol",
             Method::Fire => "fire",
         }
     }
