@@ -37,6 +37,8 @@ pub struct Bend {
     /// Reused normals buffer of the f64 passes (a fresh 32-byte-per-triangle
     /// allocation each call costs page faults comparable to the work).
     scratch: Mutex<Vec<([f64; 3], f64)>>,
+    /// The same for the dual-number pass of the Hessian-vector product.
+    scratch_dual: Mutex<Vec<([Dual<f64>; 3], Dual<f64>)>>,
 }
 
 /// No partner.
@@ -100,7 +102,7 @@ impl Bend {
         }
         let coloring = Coloring::new(n_vertices, &tris);
         let tris = tris.iter().map(|t| t.map(|v| v as u32)).collect();
-        Bend { j, hinges, tris, hinge_tris, partners, coloring, scratch: Mutex::new(Vec::new()) }
+        Bend { j, hinges, tris, hinge_tris, partners, coloring, scratch: Mutex::new(Vec::new()), scratch_dual: Mutex::new(Vec::new()) }
     }
 
     /// Pass 1: each triangle's unit normal and `1 / |a_t|`.
@@ -200,7 +202,8 @@ impl Term for Bend {
             let (p, d) = (at(x, i), at(v, i));
             [Dual::new(p[0], d[0]), Dual::new(p[1], d[1]), Dual::new(p[2], d[2])]
         };
-        self.scatter(&pos, &mut Vec::new(), out, |c: Dual<f64>| c.eps);
+        let mut nrm = self.scratch_dual.lock().expect("bend scratch");
+        self.scatter(&pos, &mut nrm, out, |c: Dual<f64>| c.eps);
     }
 
     fn hessian_blocks(&self, x: &[f64], out: &mut Vec<Block>) {
