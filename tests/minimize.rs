@@ -169,3 +169,36 @@ fn a_load_that_pulls_the_sheet_through_never_converges() {
         assert!(!r.message.is_empty());
     }
 }
+
+#[test]
+fn near_zero_soft_modes_end_honestly() {
+    // a light load, tip on the axis and free: the symmetric state with a free
+    // tip is a saddle with a soft sliding mode, and rotation is nearly free;
+    // no method may claim convergence it does not have
+    let sc = scene_with_hole("radius = 8.0", "[initial]\nnoise = 0.005\n[load]\nforce = 5.0\n", 4.0);
+    let (model, x0) = generated(&sc);
+    let params = Params { ftol: 1e-6, max_iterations: 100_000, time_limit: Some(std::time::Duration::from_secs(4)), ..Default::default() };
+    for tip in [TipMode::Axis, TipMode::Free] {
+        for method in Method::ALL {
+            let (x, r) = run(&model, method, tip, x0.clone(), &params);
+            println!("{tip:?} {}: {:?} {} ({} it)", r.method, r.status, r.message, r.iterations);
+            assert_honest(method.key(), &model, tip, &x, &r, params.ftol);
+            if r.status != Termination::Converged {
+                assert!(!r.message.is_empty(), "{}: a failure must say why", r.method);
+            }
+        }
+        let (x, r) = run(&model, Method::Newton, tip, x0.clone(), &params);
+        if r.status == Termination::Converged {
+            let s = analyze(&Problem::new(&model, tip), &x).unwrap();
+            println!("{tip:?} newton: lambda_min {:.3e} lambda_rotation {:.3e}", s.lambda_min, s.lambda_rotation);
+            // from a perturbed start, Newton's shifted steps leave the saddle:
+            // with the tip free the sheet slides off the axis to a true minimum
+            let t = 3 * model.tip();
+            println!("{tip:?} newton: tip at ({:.4}, {:.4})", x[t], x[t + 1]);
+            assert!(s.lambda_min > 0.0, "{tip:?}: Newton stopped on a saddle, lambda_min {}", s.lambda_min);
+            if tip == TipMode::Free {
+                assert!(x[t].hypot(x[t + 1]) > 1e-3, "the free tip must have left the axis");
+            }
+        }
+    }
+}
