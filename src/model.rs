@@ -110,7 +110,7 @@ impl Model {
         for t in &self.terms {
             t.hessian_blocks(x, &mut blocks);
         }
-        crate::energy::hessian::assemble(self.n_vertices(), &mut blocks, None, 0.0)
+        crate::energy::hessian::assemble(self.n_vertices(), &mut blocks, None)
     }
 
     /// Energies of every term; with `grad`, also the gradient of the elastic

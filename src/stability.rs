@@ -15,6 +15,7 @@
 //! the sheet (the physically meaningful stability), `lambda_rotation`, the
 //! Rayleigh quotient of the rigid rotation itself, and `lambda_min_all`, the
 //! lowest eigenvalue with nothing projected out.
+use crate::minimize::newton::diagonal_scale;
 use crate::sparse_cholesky::Cholesky;
 use crate::minimize::problem::{dot, Problem};
 use crate::rng::SplitMix64;
@@ -97,10 +98,10 @@ fn lanczos_max(n: usize, steps: usize, op: &dyn Fn(&[f64]) -> Vec<f64>, project:
 
 /// The lowest eigenvalues of the Hessian at `x` (see the module docs).
 pub fn analyze(p: &Problem, x: &[f64]) -> Result<Stability, String> {
-    let h = p.hessian(x, 0.0);
+    let h = p.hessian(x);
     let n = x.len();
     let mut chol = Cholesky::default();
-    let diag: f64 = (0..n).map(|i| h.get(i, i).copied().unwrap_or(0.0).abs()).sum::<f64>() / n as f64;
+    let diag = diagonal_scale(&h);
     let mut shift = 0.0;
     loop {
         p.count_factorization();

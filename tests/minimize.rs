@@ -106,7 +106,7 @@ fn lanczos_agrees_with_a_dense_eigensolver() {
     let (model, x) = generated(&sc);
     let p = Problem::new(&model, TipMode::Axis);
     let s = analyze(&p, &x).unwrap();
-    let h = p.hessian(&x, 0.0).to_dense();
+    let h = p.hessian(&x).to_dense();
     let n = x.len();
     let r = dcone::stability::rotation_mode(&p, &x);
     // project held coordinates (identity rows) and the rotation out

@@ -7,7 +7,6 @@ use super::load_model;
 use crate::io::lammps_run::{loop_time, run_lmp};
 use crate::io::{lammps_script, write_atomic};
 use crate::rng::SplitMix64;
-use crate::scene::Scene;
 use serde::Serialize;
 use std::time::Instant;
 
@@ -48,7 +47,7 @@ fn time_ms(repeat: usize, mut f: impl FnMut()) -> f64 {
 }
 
 pub fn run_eval(a: BenchEvalArgs) -> anyhow::Result<()> {
-    let (model, x) = load_model(&a.config.scene, a.config.lammps_data.as_deref(), a.config.force)?;
+    let (scene, model, x) = load_model(&a.config.scene, a.config.lammps_data.as_deref(), a.config.force)?;
     let n = x.len();
     let mut g = vec![0.0; n];
     let mut out = vec![0.0; n];
@@ -72,7 +71,6 @@ pub fn run_eval(a: BenchEvalArgs) -> anyhow::Result<()> {
     let mut lammps_ms = None;
     if a.lammps {
         let dir = std::env::temp_dir().join(format!("dcone-bench-{}", std::process::id()));
-        let scene = Scene::from_file(&a.config.scene)?;
         export(&scene, &model, &x, &dir, "dcone bench")?;
         let steps = a.repeat.max(1);
         write_atomic(&dir.join("in.bench"), &lammps_script::bench_script(steps))?;

@@ -91,8 +91,7 @@ pub fn run(a: BenchMinimizeArgs) -> anyhow::Result<()> {
     let methods: Vec<Method> = if a.methods.is_empty() { Method::ALL.to_vec() } else { a.methods.clone() };
     for path in &scenes {
         let name = path.file_stem().and_then(|s| s.to_str()).unwrap_or("scene").to_string();
-        let scene = Scene::from_file(path)?;
-        let (model, x0) = load_model(path, None, None)?;
+        let (scene, model, x0) = load_model(path, None, None)?;
         let p = Problem::new(&model, TipMode::Axis);
         eprintln!("{name}: reference (newton to 1e-10)");
         let mut m = Method::Newton.build();

@@ -53,7 +53,7 @@ pub fn evaluate(model: &Model, x: &[f64], internal: &mut [f64]) -> EvalReport {
 }
 
 pub fn run(a: EvalArgs) -> anyhow::Result<()> {
-    let (model, x) = load_model(&a.config.scene, a.config.lammps_data.as_deref(), a.config.force)?;
+    let (_, model, x) = load_model(&a.config.scene, a.config.lammps_data.as_deref(), a.config.force)?;
     let mut g = vec![0.0; x.len()];
     let r = evaluate(&model, &x, &mut g);
     if let Some(path) = &a.forces {

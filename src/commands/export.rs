@@ -18,8 +18,7 @@ pub fn export(scene: &Scene, model: &crate::Model, x: &[f64], dir: &Path, title:
 }
 
 pub fn run(a: ExportArgs) -> anyhow::Result<()> {
-    let scene = Scene::from_file(&a.config.scene)?;
-    let (model, x) = load_model(&a.config.scene, a.config.lammps_data.as_deref(), a.config.force)?;
+    let (scene, model, x) = load_model(&a.config.scene, a.config.lammps_data.as_deref(), a.config.force)?;
     export(&scene, &model, &x, &a.out, &format!("dcone export of {}", a.config.scene.display()))?;
     println!(
         "wrote {}/{{model.data,in.model,in.eval,in.minimize}}: {} sheet + {} ring atoms; run `cd {} && lmp -in in.eval`",

@@ -3,7 +3,6 @@ use super::cli::MinimizeArgs;
 use super::load_model;
 use crate::io::snapshot::{lammps_dump, Snapshot};
 use crate::minimize::{minimize, Params, Problem, Report};
-use crate::scene::Scene;
 use crate::stability::{analyze, Stability};
 use anyhow::Context;
 use serde::Serialize;
@@ -29,8 +28,7 @@ pub struct MinimizeOutput {
 }
 
 pub fn run(a: MinimizeArgs) -> anyhow::Result<()> {
-    let scene = Scene::from_file(&a.config.scene)?;
-    let (model, mut x) = load_model(&a.config.scene, a.config.lammps_data.as_deref(), a.config.force)?;
+    let (scene, model, mut x) = load_model(&a.config.scene, a.config.lammps_data.as_deref(), a.config.force)?;
     if let Some(from) = &a.from {
         if a.config.lammps_data.is_some() {
             anyhow::bail!("--from and --lammps-data both give a start; use one");

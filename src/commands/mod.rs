@@ -27,8 +27,8 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
 }
 
 /// The model of a scene, on its own mesh or on a LAMMPS data file's
-/// configuration; returns the model and the coordinates to evaluate.
-pub fn load_model(scene_path: &Path, lammps_data: Option<&Path>, force: Option<f64>) -> anyhow::Result<(Model, Vec<f64>)> {
+/// configuration; returns the scene, the model and the coordinates to evaluate.
+pub fn load_model(scene_path: &Path, lammps_data: Option<&Path>, force: Option<f64>) -> anyhow::Result<(Scene, Model, Vec<f64>)> {
     let scene = Scene::from_file(scene_path)?;
     let mut model = match lammps_data {
         Some(p) => build_model_from_lammps(&scene, &LammpsData::read(p)?)?,
@@ -42,5 +42,5 @@ pub fn load_model(scene_path: &Path, lammps_data: Option<&Path>, force: Option<f
     }
     let x = model.mesh.positions.clone();
     model.check_finite(&x)?;
-    Ok((model, x))
+    Ok((scene, model, x))
 }

@@ -10,9 +10,8 @@ use super::Block;
 use faer::sparse::{SparseColMat, SymbolicSparseColMat};
 
 /// The Hessian from `blocks` on `n_vertices` vertices. Coordinates with
-/// `free[k] == false` get an identity row and column (held coordinates);
-/// free coordinates get `shift` added on the diagonal.
-pub fn assemble(n_vertices: usize, blocks: &mut Vec<Block>, free: Option<&[bool]>, shift: f64) -> SparseColMat<usize, f64> {
+/// `free[k] == false` get an identity row and column (held coordinates).
+pub fn assemble(n_vertices: usize, blocks: &mut Vec<Block>, free: Option<&[bool]>) -> SparseColMat<usize, f64> {
     for v in 0..n_vertices as u32 {
         blocks.push(Block { row: v, col: v, m: [[0.0; 3]; 3] });
     }
@@ -70,17 +69,14 @@ pub fn assemble(n_vertices: usize, blocks: &mut Vec<Block>, free: Option<&[bool]
                     let row = 3 * b.row as usize + r;
                     let at = start + 3 * k + r;
                     row_idx[at] = row;
-                    let mut x = b.m[r][c];
-                    if let Some(f) = free {
-                        if !f[row] || !f[col] {
-                            x = if row == col { 1.0 } else { 0.0 };
-                        } else if row == col {
-                            x += shift;
-                        }
+                    let held = free.is_some_and(|f| !f[row] || !f[col]);
+                    val[at] = if !held {
+                        b.m[r][c]
                     } else if row == col {
-                        x += shift;
-                    }
-                    val[at] = x;
+                        1.0
+                    } else {
+                        0.0
+                    };
                 }
             }
             col_ptr.push(start + 3 * blocks_v.len());

@@ -24,7 +24,7 @@ pub(crate) fn factor_shifted(p: &Problem, chol: &mut Cholesky, h: &faer::sparse:
 }
 
 /// Mean absolute diagonal of a Hessian (its stiffness scale).
-pub(crate) fn diagonal_scale(h: &faer::sparse::SparseColMat<usize, f64>) -> f64 {
+pub fn diagonal_scale(h: &faer::sparse::SparseColMat<usize, f64>) -> f64 {
     let (cp, ri, v) = (h.symbolic().col_ptr(), h.symbolic().row_idx(), h.val());
     let mut sum = 0.0;
     for c in 0..cp.len() - 1 {
@@ -126,7 +126,7 @@ impl Minimizer for Newton {
         if let Some(fail) = self.stall.check(&s.g) {
             return fail;
         }
-        let h = p.hessian(&s.x, 0.0);
+        let h = p.hessian(&s.x);
         let diag_scale = diagonal_scale(&h);
         let mu_min = 1e-9 * diag_scale;
         let Some(mu) = factor_shifted(p, &mut self.cholesky, &h, self.mu, mu_min, &s.x) else {

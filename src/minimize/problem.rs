@@ -84,15 +84,15 @@ impl<'a> Problem<'a> {
         self.project(out);
     }
 
-    /// The assembled Hessian with held rows and columns replaced by the identity,
-    /// plus `shift` on the diagonal of the free coordinates.
-    pub fn hessian(&self, x: &[f64], shift: f64) -> SparseColMat<usize, f64> {
+    /// The assembled Hessian with held rows and columns replaced by the identity
+    /// (shifts are applied by [`crate::sparse_cholesky::Cholesky::factor`]).
+    pub fn hessian(&self, x: &[f64]) -> SparseColMat<usize, f64> {
         let mut blocks = self.blocks.lock().expect("block buffer");
         blocks.clear();
         for t in &self.model.terms {
             t.hessian_blocks(x, &mut blocks);
         }
-        crate::energy::hessian::assemble(self.model.n_vertices(), &mut blocks, Some(&self.free), shift)
+        crate::energy::hessian::assemble(self.model.n_vertices(), &mut blocks, Some(&self.free))
     }
 
     pub fn count_factorization(&self) {
