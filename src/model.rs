@@ -15,6 +15,8 @@ pub struct Model {
     pub load: Load,
     /// Fixed ring vertices (for export; the hole term holds its own copy).
     pub ring: Vec<[f64; 3]>,
+    /// Sheet vertices held in place (all three coordinates), e.g. a truss's supports.
+    pub held: Vec<usize>,
 }
 
 /// Energies per term at one configuration.
@@ -79,6 +81,15 @@ impl Model {
                 component: ['x', 'y', 'z'][k % 3],
                 value: x[k],
             }),
+        }
+    }
+
+    /// Rebuilds every cache that depends on the path taken to `x` (the
+    /// self-avoidance neighbour list), so that what follows depends on `x`
+    /// alone: a resumed run then repeats the original bit for bit.
+    pub fn refresh(&self, x: &[f64]) {
+        for t in &self.terms {
+            t.refresh(x);
         }
     }
 

@@ -20,6 +20,10 @@ pub enum Command {
     ExportLammps(ExportArgs),
     /// Minimize the energy at a tip force; report the equilibrium and its stability.
     Minimize(MinimizeArgs),
+    /// Trace the force-displacement curve (the scene's [run]): F_c, events, snapshots, checkpoints.
+    Run(RunArgs),
+    /// Draw force_z and energies_z (PNG, SVG) from a run directory's curve.csv and events.json.
+    Plot(PlotArgs),
     /// Benchmarks.
     Bench {
         #[command(subcommand)]
@@ -135,4 +139,28 @@ pub struct MinimizeArgs {
     /// Skip the second-order check (lowest Hessian eigenvalues).
     #[arg(long)]
     pub no_stability: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct RunArgs {
+    /// Scene file (TOML) with a [run] section, e.g. problems/quickstart.toml.
+    pub scene: PathBuf,
+    /// Output directory (default: out/<scene name>).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Continue the run whose checkpoint.json is in the output directory.
+    #[arg(long)]
+    pub resume: bool,
+    /// No log lines or progress bar on stderr (run.log still gets them).
+    #[arg(long)]
+    pub quiet: bool,
+    /// Print exactly one JSON object (the run summary) on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct PlotArgs {
+    /// A directory written by `dcone run`.
+    pub dir: PathBuf,
 }

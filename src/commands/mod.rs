@@ -5,6 +5,8 @@ pub mod cli;
 pub mod eval;
 pub mod export;
 pub mod minimize;
+pub mod plot;
+pub mod run;
 
 use crate::io::lammps_data::LammpsData;
 use crate::model::Model;
@@ -21,6 +23,8 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Eval(a) => eval::run(a),
         Command::ExportLammps(a) => export::run(a),
         Command::Minimize(a) => minimize::run(a),
+        Command::Run(a) => run::run(a),
+        Command::Plot(a) => plot::run(a),
         Command::Bench { what: BenchCommand::Eval(a) } => bench::run_eval(a),
         Command::Bench { what: BenchCommand::Minimize(a) } => bench_minimize::run(a),
     }

@@ -56,6 +56,8 @@ pub trait Term: Send + Sync {
     fn energy(&self, x: &[f64]) -> f64;
     /// The energy at `x`; adds its gradient to `grad`.
     fn energy_gradient(&self, x: &[f64], grad: &mut [f64]) -> f64;
+    /// Rebuilds caches (neighbour lists) from `x`; most terms have none.
+    fn refresh(&self, _x: &[f64]) {}
     /// Adds the exact Hessian at `x` times `v` to `out`.
     fn hvp(&self, x: &[f64], v: &[f64], out: &mut [f64]);
     /// Appends the Hessian at `x` as 3x3 vertex blocks (duplicates are summed).

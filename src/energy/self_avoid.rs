@@ -77,6 +77,9 @@ impl SelfAvoid {
 }
 
 impl Term for SelfAvoid {
+    fn refresh(&self, x: &[f64]) {
+        self.list.write().expect("neighbour list lock").build(x, &self.excluded);
+    }
     fn kind(&self) -> TermKind {
         TermKind::SelfAvoid
     }

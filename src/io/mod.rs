@@ -4,6 +4,7 @@ pub mod lammps_data;
 pub mod lammps_script;
 pub mod lammps_run;
 pub mod snapshot;
+pub mod vtk;
 
 use crate::error::{Error, Result};
 use std::path::Path;

@@ -31,12 +31,29 @@ pub struct Problem<'a> {
 }
 
 impl<'a> Problem<'a> {
+    /// Force control: the tip load acts on the tip, whose z is free.
     pub fn new(model: &'a Model, tip_mode: TipMode) -> Self {
+        Self::with_tip_z(model, tip_mode, false)
+    }
+
+    /// Displacement control: the tip's z is held where `x` puts it (the load
+    /// term then acts on a held coordinate only and does nothing).
+    pub fn displacement(model: &'a Model, tip_mode: TipMode) -> Self {
+        Self::with_tip_z(model, tip_mode, true)
+    }
+
+    fn with_tip_z(model: &'a Model, tip_mode: TipMode, hold_tip_z: bool) -> Self {
         let mut free = vec![true; model.n_dof()];
+        let t = model.tip();
         if tip_mode == TipMode::Axis {
-            let t = model.tip();
             free[3 * t] = false;
             free[3 * t + 1] = false;
+        }
+        if hold_tip_z {
+            free[3 * t + 2] = false;
+        }
+        for &v in &model.held {
+            free[3 * v..3 * v + 3].iter_mut().for_each(|f| *f = false);
         }
         Problem {
             model,

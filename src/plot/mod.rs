@@ -20,6 +20,17 @@ pub struct Series {
     pub failed: Option<String>,
     /// Dashed-looking baseline (drawn thinner with markers).
     pub baseline: bool,
+    /// Markers only (events on a curve), no line.
+    pub markers: bool,
+}
+
+impl Series {
+    pub fn line(name: &str, points: Vec<(f64, f64)>) -> Self {
+        Series { name: name.into(), points, failed: None, baseline: false, markers: false }
+    }
+    pub fn markers(name: &str, points: Vec<(f64, f64)>) -> Self {
+        Series { name: name.into(), points, failed: None, baseline: false, markers: true }
+    }
 }
 
 pub struct Chart<'a> {
@@ -28,6 +39,8 @@ pub struct Chart<'a> {
     pub y_label: &'a str,
     pub log_x: bool,
     pub log_y: bool,
+    /// Legend in the upper left corner (default lower left).
+    pub legend_upper: bool,
 }
 
 const COLORS: [RGBColor; 10] = [
@@ -59,7 +72,14 @@ where
     // log axes: label whole decades only
     let lab = |log: bool, v: f64| {
         if !log {
-            format!("{v:.3}")
+            let a = v.abs();
+            if a >= 100.0 || a == 0.0 {
+                format!("{v:.0}")
+            } else if a >= 1.0 {
+                format!("{v:.2}")
+            } else {
+                format!("{v:.3}")
+            }
         } else if (v - v.round()).abs() < 1e-6 {
             format!("1e{}", v.round() as i64)
         } else {
@@ -89,6 +109,13 @@ where
             Some(why) => format!("{} ({why})", s.name),
             None => s.name.clone(),
         };
+        if s.markers {
+            c.draw_series(p.iter().map(|&q| TriangleMarker::new(q, 7, color.filled())))
+                .map_err(|e| e.to_string())?
+                .label(label)
+                .legend(move |(x, y)| TriangleMarker::new((x + 9, y), 6, color.filled()));
+            continue;
+        }
         c.draw_series(LineSeries::new(p.clone(), color.stroke_width(width)))
             .map_err(|e| e.to_string())?
             .label(label)
@@ -104,7 +131,7 @@ where
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
         .label_font(("sans-serif", 13))
-        .position(SeriesLabelPosition::LowerLeft)
+        .position(if chart.legend_upper { SeriesLabelPosition::UpperLeft } else { SeriesLabelPosition::LowerLeft })
         .draw()
         .map_err(|e| e.to_string())?;
     root.present().map_err(|e| e.to_string())?;

@@ -43,7 +43,7 @@ pub fn build_mesh(scene: &Scene) -> Mesh {
 /// The ring of the scene's hole: `round(2 pi R_h / s)` vertices.
 pub fn build_ring(scene: &Scene) -> Vec<[f64; 3]> {
     match &scene.hole {
-        Some(h) => ring::ring_positions(h.radius, ring::ring_count(h.radius, h.ring_spacing(scene.sheet.spacing))),
+        Some(h) => ring::ring_positions(h.radius, h.ring_count(scene.sheet.spacing)),
         None => Vec::new(),
     }
 }
@@ -80,7 +80,7 @@ fn assemble(scene: &Scene, mesh: Mesh, ring: Vec<[f64; 3]>) -> Model {
         match h.model {
             HoleModel::Discrete => terms.push(Box::new(HoleRing::new(ring.clone(), h.epsilon, h.sigma))),
             HoleModel::Smooth => {
-                let nr = ring::ring_count(h.radius, h.ring_spacing(scene.sheet.spacing));
+                let nr = h.ring_count(scene.sheet.spacing);
                 let density = nr as f64 / (2.0 * std::f64::consts::PI * h.radius);
                 terms.push(Box::new(HoleSmooth::new(h.radius, density, h.epsilon, h.sigma, h.quadrature)));
             }
@@ -88,5 +88,5 @@ fn assemble(scene: &Scene, mesh: Mesh, ring: Vec<[f64; 3]>) -> Model {
     }
     let load = Load { force: scene.load.force, tip: mesh.tip };
     let ring = if scene.hole.is_some() { ring } else { Vec::new() };
-    Model { mesh, terms, load, ring }
+    Model { mesh, terms, load, ring, held: Vec::new() }
 }

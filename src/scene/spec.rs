@@ -23,6 +23,109 @@ pub struct Scene {
     pub load: LoadSpec,
     #[serde(default)]
     pub minimize: MinimizeSpec,
+    /// The continuation schedule of `dcone run`.
+    #[serde(default)]
+    pub run: RunSpec,
+}
+
+/// What the continuation prescribes at each step.
+#[derive(Copy, Clone, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum Control {
+    /// The tip force F is prescribed; z is measured (the paper's Fig. 6, black).
+    #[default]
+    Force,
+    /// The tip's z is prescribed; the reaction force is measured.
+    Displacement,
+    /// Pseudo-arclength in (z, F): the step is a distance along the curve.
+    Arclength,
+}
+
+/// The schedule of `dcone run` (`[run]`). Forces in epsilon/sigma, lengths in sigma.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct RunSpec {
+    /// `force`, `displacement` or `arclength`.
+    pub control: Control,
+    /// Value of the control at the first point: the force (force and
+    /// arclength control) or the tip displacement z (displacement control).
+    pub start: f64,
+    /// First step: in F (force control), in z (displacement), or in arclength
+    /// (z and F / force_scale, both in sigma).
+    pub step: f64,
+    /// Smallest step before a failure stops the run (default step / 1024).
+    pub min_step: Option<f64>,
+    /// Largest step (default 8 step).
+    pub max_step: Option<f64>,
+    /// Stop once F exceeds this (force and arclength control).
+    pub max_force: Option<f64>,
+    /// Stop once z exceeds this (sigma).
+    pub max_z: Option<f64>,
+    /// Stop after this many accepted steps.
+    pub max_steps: usize,
+    /// Largest change of z in one accepted step before it is retried smaller
+    /// (sigma; default d / 4); a larger jump at the smallest step is a snap-through.
+    pub max_dz: Option<f64>,
+    /// Snapshots every this many accepted steps (0 = at events only).
+    pub snapshot_every: usize,
+    /// Lowest Hessian eigenvalue at every accepted step (needed for `dcone` events).
+    pub stability: bool,
+    /// Relative tolerance of the critical load F_c (bisection).
+    pub fc_tolerance: f64,
+    /// Past an instability, the largest per-vertex push (sigma) along the
+    /// critical mode (or a seeded random field) that leaves the unstable branch.
+    pub perturbation: f64,
+    /// Seed of the random fallback perturbation.
+    pub seed: u64,
+    /// The azimuthal symmetry counts as broken when the asymmetry grows by this factor in one step.
+    pub asymmetry_jump: f64,
+    /// Arclength control: the force unit that makes F comparable to z
+    /// (default: the slope dF/dz of the first step, so it starts at 45 degrees).
+    pub force_scale: Option<f64>,
+    /// A satellite d-cone is a drop of the reaction force by this factor (after the first d-cone).
+    pub satellite_drop: f64,
+    /// A plateau: consecutive steps whose slope dF/dz is below this fraction
+    /// of the secant F/z, over at least `plateau_min_dz` (sigma).
+    pub plateau_slope: f64,
+    pub plateau_min_dz: f64,
+}
+
+impl Default for RunSpec {
+    fn default() -> Self {
+        RunSpec {
+            control: Control::Force,
+            start: 0.0,
+            step: 100.0,
+            min_step: None,
+            max_step: None,
+            max_force: None,
+            max_z: None,
+            max_steps: 10_000,
+            max_dz: None,
+            snapshot_every: 10,
+            stability: true,
+            fc_tolerance: 1e-3,
+            perturbation: 1e-2,
+            seed: 1,
+            asymmetry_jump: 10.0,
+            force_scale: None,
+            satellite_drop: 3.0,
+            plateau_slope: 0.1,
+            plateau_min_dz: TWO_SIXTH,
+        }
+    }
+}
+
+impl RunSpec {
+    pub fn min_step(&self) -> f64 {
+        self.min_step.unwrap_or(self.step / 1024.0)
+    }
+    pub fn max_step(&self) -> f64 {
+        self.max_step.unwrap_or(8.0 * self.step)
+    }
+    pub fn max_dz(&self, d: f64) -> f64 {
+        self.max_dz.unwrap_or(0.25 * d)
+    }
 }
 
 /// Defaults for `dcone minimize` (the command line overrides them).
@@ -166,6 +269,10 @@ pub struct HoleSpec {
     pub model: HoleModel,
     /// Ring vertex spacing (sigma); default 0.05 d.
     pub spacing: Option<f64>,
+    /// The number of ring vertices, instead of `spacing`. A multiple of 6
+    /// keeps the six-fold symmetry of the lattice disk exact (the paper's
+    /// spacing gives 1120 at R_h = 10, which breaks it weakly; 1122 keeps it).
+    pub count: Option<usize>,
     /// WCA energy (epsilon).
     #[serde(default = "default_wca_epsilon")]
     pub epsilon: f64,
@@ -224,5 +331,9 @@ impl HoleSpec {
     /// Ring spacing: the given one, or 0.05 d.
     pub fn ring_spacing(&self, d: f64) -> f64 {
         self.spacing.unwrap_or(0.05 * d)
+    }
+    /// Ring vertices: `count`, or `round(2 pi R_h / spacing)`.
+    pub fn ring_count(&self, d: f64) -> usize {
+        self.count.unwrap_or_else(|| crate::mesh::ring::ring_count(self.radius, self.ring_spacing(d)))
     }
 }

@@ -18,8 +18,67 @@ fn finite(field: &str, v: f64) -> Result<()> {
     }
 }
 
+impl RunSpec {
+    pub fn validate(&self) -> Result<()> {
+        finite("run.start", self.start)?;
+        positive("run.step", self.step)?;
+        if self.control == Control::Displacement && self.start < 0.0 {
+            return Err(Error::invalid("run.start", self.start, "z >= 0 under displacement control"));
+        }
+        let (lo, hi) = (self.min_step(), self.max_step());
+        positive("run.min_step", lo)?;
+        positive("run.max_step", hi)?;
+        if !(lo <= self.step && self.step <= hi) {
+            return Err(Error::invalid("run.step", self.step, format!("between run.min_step = {lo} and run.max_step = {hi}")));
+        }
+        if let Some(f) = self.max_force {
+            if !(f.is_finite() && f > self.start) {
+                return Err(Error::invalid("run.max_force", f, format!("a finite number > run.start = {}", self.start)));
+            }
+        }
+        if let Some(z) = self.max_z {
+            positive("run.max_z", z)?;
+        }
+        if self.max_steps == 0 {
+            return Err(Error::invalid("run.max_steps", 0, ">= 1"));
+        }
+        if let Some(v) = self.max_dz {
+            positive("run.max_dz", v)?;
+        }
+        if !(self.fc_tolerance.is_finite() && self.fc_tolerance > 0.0 && self.fc_tolerance < 0.5) {
+            return Err(Error::invalid("run.fc_tolerance", self.fc_tolerance, "0 < fc_tolerance < 0.5"));
+        }
+        positive("run.perturbation", self.perturbation)?;
+        if !(self.asymmetry_jump.is_finite() && self.asymmetry_jump > 1.0) {
+            return Err(Error::invalid("run.asymmetry_jump", self.asymmetry_jump, "a finite number > 1"));
+        }
+        if let Some(f) = self.force_scale {
+            positive("run.force_scale", f)?;
+        }
+        if !(self.satellite_drop.is_finite() && self.satellite_drop > 1.0) {
+            return Err(Error::invalid("run.satellite_drop", self.satellite_drop, "a finite number > 1"));
+        }
+        if !(self.plateau_slope.is_finite() && self.plateau_slope > 0.0 && self.plateau_slope < 1.0) {
+            return Err(Error::invalid("run.plateau_slope", self.plateau_slope, "0 < plateau_slope < 1"));
+        }
+        positive("run.plateau_min_dz", self.plateau_min_dz)
+    }
+
+    /// `dcone run` needs an end: `max_force` or `max_z`.
+    pub fn check_ends(&self) -> Result<()> {
+        if self.max_force.is_none() && self.max_z.is_none() {
+            return Err(Error::invalid("run.max_force", "missing", "run.max_force or run.max_z (or both) must end the run"));
+        }
+        if self.control == Control::Displacement && self.max_z.is_none() {
+            return Err(Error::invalid("run.max_z", "missing", "required with control = \"displacement\""));
+        }
+        Ok(())
+    }
+}
+
 impl Scene {
     pub fn validate(&self) -> Result<()> {
+        self.run.validate()?;
         let s = &self.sheet;
         positive("sheet.radius", s.radius)?;
         positive("sheet.spacing", s.spacing)?;
@@ -68,6 +127,14 @@ impl Scene {
                 positive("hole.spacing", sp)?;
                 if sp > h.radius {
                     return Err(Error::invalid("hole.spacing", sp, format!("<= hole.radius = {}", h.radius)));
+                }
+            }
+            if let Some(n) = h.count {
+                if h.spacing.is_some() {
+                    return Err(Error::invalid("hole.count", n, "either hole.count or hole.spacing, not both"));
+                }
+                if !(3..=100_000_000).contains(&n) {
+                    return Err(Error::invalid("hole.count", n, "3 to 1e8 ring vertices"));
                 }
             }
             positive("hole.epsilon", h.epsilon)?;

@@ -1,0 +1,128 @@
+//! `dcone run`: the continuation of a scene's [run] schedule, with resume.
+use super::cli::RunArgs;
+use crate::continuation::output::{read_checkpoint, write_outputs, Output};
+use crate::continuation::solve::Settings;
+use crate::continuation::{plots, Critical, Runner};
+use crate::minimize::Params;
+use crate::scene::{build_model, Scene};
+use serde::Serialize;
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::time::Duration;
+
+#[derive(Serialize)]
+pub struct RunSummary {
+    pub scene: String,
+    pub out: String,
+    /// `finished` or `failed`.
+    pub status: String,
+    pub reason: String,
+    pub steps: usize,
+    pub events: usize,
+    /// The first d-cone (null if none was found).
+    pub critical: Option<Critical>,
+    pub last_force: f64,
+    pub last_z: f64,
+    pub vertices: usize,
+    /// Wall-clock time of this invocation.
+    pub seconds: f64,
+}
+
+pub fn run(a: RunArgs) -> anyhow::Result<()> {
+    let t0 = std::time::Instant::now();
+    let scene = Scene::from_file(&a.scene)?;
+    scene.run.check_ends()?;
+    let dir = a.out.clone().unwrap_or_else(|| PathBuf::from("out").join(a.scene.file_stem().unwrap_or_default()));
+    let ck = dir.join("checkpoint.json");
+    let resume = if a.resume {
+        if !ck.exists() {
+            anyhow::bail!("--resume: there is no {} to continue; run without --resume to start", ck.display());
+        }
+        let s = read_checkpoint(&ck)?;
+        if s.scene != scene {
+            anyhow::bail!(
+                "--resume: {} is not the scene of the run in {} (it changed since); restore it or start a new run with another --out",
+                a.scene.display(),
+                dir.display()
+            );
+        }
+        write_outputs(&dir, &s)?;
+        Some(s)
+    } else {
+        if ck.exists() {
+            anyhow::bail!("{} already holds a run (checkpoint.json): pass --resume to continue it, or choose another --out", dir.display());
+        }
+        None
+    };
+    let model = build_model(&scene);
+    let tip = model.tip();
+    let settings = Settings {
+        tip: scene.load.tip,
+        method: scene.minimize.method,
+        params: Params {
+            ftol: scene.minimize.ftol,
+            max_iterations: scene.minimize.max_iterations,
+            time_limit: (scene.minimize.time_limit > 0.0).then(|| Duration::from_secs_f64(scene.minimize.time_limit)),
+            ..Default::default()
+        },
+        z_tip0: model.mesh.positions[3 * tip + 2],
+    };
+    let terminal = std::io::stderr().is_terminal() && !a.quiet;
+    let mut out = Output::new(&dir, terminal, !a.quiet)?;
+    let n = model.n_vertices();
+    out.log(&format!(
+        "dcone run {} ({} vertices, control {:?}, method {}){}",
+        a.scene.display(),
+        n,
+        scene.run.control,
+        scene.minimize.method.key(),
+        if resume.is_some() { ", resumed" } else { "" }
+    ));
+    let title = format!("{}: R = {}, R_h = {}", a.scene.display(), scene.sheet.radius, scene.hole.as_ref().map_or(0.0, |h| h.radius));
+    let mut runner = Runner::new(scene, model, settings, resume, &mut out);
+    runner.run()?;
+    let state = runner.state.clone();
+    out.finish();
+    plots::write(&dir, &state.rows, &state.events, &title)?;
+    let last = state.rows.last();
+    let summary = RunSummary {
+        scene: a.scene.display().to_string(),
+        out: dir.display().to_string(),
+        status: if state.failed { "failed" } else { "finished" }.into(),
+        reason: state.finished.clone().unwrap_or_default(),
+        steps: state.rows.len(),
+        events: state.events.len(),
+        critical: state.critical.clone(),
+        last_force: last.map_or(f64::NAN, |r| r.force),
+        last_z: last.map_or(f64::NAN, |r| r.z),
+        vertices: n,
+        seconds: t0.elapsed().as_secs_f64(),
+    };
+    crate::io::write_atomic(&dir.join("run.json"), &serde_json::to_string_pretty(&summary)?)?;
+    if a.json {
+        println!("{}", serde_json::to_string(&summary)?);
+    } else {
+        println!("{}: {} after {} steps ({}), {:.1} s", summary.scene, summary.status, summary.steps, summary.reason, summary.seconds);
+        match &summary.critical {
+            Some(c) => println!(
+                "  d-cone: F_c = {:.6} (bracket {:.6} .. {:.6}), z_c = {:.6} sigma = {:.4} d, wavenumber {}, branch {}",
+                c.force,
+                c.force_lo,
+                c.force_hi,
+                c.z,
+                c.z / state.scene.sheet.spacing,
+                c.wavenumber,
+                c.branch
+            ),
+            None => println!("  no d-cone found"),
+        }
+        for e in &state.events {
+            println!("  event {:<16} step {:>5}  F {:>14.6}  z {:>10.6}", e.kind, e.step, e.force, e.z);
+        }
+        println!("  curve: {}/curve.csv, events: {}/events.json, plots: {}/force_z.png", summary.out, summary.out, summary.out);
+    }
+    if state.failed {
+        std::process::exit(3);
+    }
+    Ok(())
+}

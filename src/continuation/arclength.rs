@@ -1,0 +1,113 @@
+//! The pseudo-arclength corrector: Newton on the equilibrium equations with
+//! the tip's z as an unknown and one more equation, the hyperplane
+//! `tz (z - z_p) + tf (F - F_p) / f_scale = 0` through the predicted point,
+//! F being the sheet's reaction at the tip.
+//!
+//! With `y` the other free coordinates and `H` the Hessian, one iteration
+//! solves the bordered system by block elimination on `H_yy` (the Hessian of
+//! displacement control, factorized once per iteration, two solves):
+//! `a = H_yy^-1 g_y`, `b = H_yy^-1 H_yz`, the tangent stiffness
+//! `k_t = H_zz - H_zy b` (= dF/dz along the branch), then
+//! `dz = -(N - c H_zy a) / (tz + c k_t)` with `c = tf / f_scale`, and
+//! `dy = -a - b dz`. Limit points of F(z) (where force control fails) are
+//! regular points here. A snap-back (z turning back) makes `H_yy` singular:
+//! the corrector then reports that it cannot continue.
+use super::solve::Settings;
+use crate::minimize::problem::{dot, max_force, max_step, norm};
+use crate::minimize::{Problem, Report, Termination};
+use crate::model::Model;
+use crate::sparse_cholesky::Cholesky;
+
+/// The hyperplane of one corrector: through `(z, f)`, normal `(tz, tf)` in (z, F / f_scale).
+pub struct Plane {
+    pub z: f64,
+    pub f: f64,
+    pub tz: f64,
+    pub tf: f64,
+    pub f_scale: f64,
+}
+
+pub fn correct(model: &Model, s: &Settings, mut x: Vec<f64>, plane: &Plane) -> (Vec<f64>, Report) {
+    let t0 = std::time::Instant::now();
+    let p = Problem::displacement(model, s.tip);
+    let tz = 3 * model.tip() + 2;
+    let n = x.len();
+    let c = plane.tf / plane.f_scale;
+    let mut chol = Cholesky::default();
+    let mut g = vec![0.0; n];
+    let mut e_tz = vec![0.0; n];
+    e_tz[tz] = 1.0;
+    let mut col = vec![0.0; n];
+    let (mut status, mut message, mut iterations, mut evaluations) = (Termination::MaxIterations, String::new(), 0, 0);
+    let max_it = s.params.max_iterations.min(100);
+    let mut residual_n;
+    loop {
+        let en = model.energies(&x, Some(&mut g));
+        evaluations += 1;
+        let reaction = -g[tz];
+        let z = s.z_tip0 - x[tz];
+        residual_n = plane.tz * (z - plane.z) + c * (reaction - plane.f);
+        p.project(&mut g);
+        if !en.total.is_finite() || g.iter().any(|v| !v.is_finite()) {
+            status = Termination::NonFinite;
+            message = format!("energy or force became non-finite at corrector iteration {iterations}: take a smaller arclength step");
+            break;
+        }
+        if max_force(&g) <= s.params.ftol && residual_n.abs() <= 1e-9 {
+            status = Termination::Converged;
+            break;
+        }
+        if iterations >= max_it {
+            message = format!("the arclength corrector did not converge in {max_it} iterations (max force {:.3e}, plane residual {:.3e})", max_force(&g), residual_n);
+            break;
+        }
+        let h = p.hessian(&x);
+        if !chol.factor(&h, 0.0, &x) {
+            status = Termination::Stalled;
+            message = "the displacement-controlled Hessian is not positive definite: z(F) turns back here (a snap-back), which this corrector cannot follow; take a smaller step or stop before it".into();
+            break;
+        }
+        model.hvp(&x, &e_tz, &mut col);
+        let h_zz = col[tz];
+        // H_yz: the free part of the Hessian's tip-z column (z_tip = z_tip0 - z, so dz = -dz_tip)
+        let mut h_yz = col.clone();
+        p.project(&mut h_yz);
+        h_yz.iter_mut().for_each(|v| *v = -*v);
+        let mut a = g.clone();
+        chol.solve(&mut a);
+        p.project(&mut a);
+        let mut b = h_yz.clone();
+        chol.solve(&mut b);
+        p.project(&mut b);
+        let k_t = h_zz - dot(&h_yz, &b);
+        let denom = plane.tz + c * k_t;
+        if denom.abs() < 1e-14 * (plane.tz.abs() + (c * k_t).abs()) {
+            status = Termination::Stalled;
+            message = "the bordered system is singular (the hyperplane is tangent to the curve): take a smaller step".into();
+            break;
+        }
+        let dz = -(residual_n - c * dot(&h_yz, &a)) / denom;
+        let mut dy: Vec<f64> = a.iter().zip(&b).map(|(ai, bi)| -ai - bi * dz).collect();
+        dy[tz] = -dz; // the tip's own z: z_tip = z_tip0 - z
+        let cap = max_step(&dy).max(dz.abs());
+        let alpha = if cap > 0.5 { 0.5 / cap } else { 1.0 };
+        x.iter_mut().zip(&dy).for_each(|(xi, di)| *xi += alpha * di);
+        iterations += 1;
+    }
+    let en = model.energies(&x, None);
+    let report = Report {
+        method: "arclength-newton".into(),
+        status,
+        message,
+        iterations,
+        evaluations,
+        hvps: iterations,
+        factorizations: iterations,
+        energy: en.total,
+        max_force: max_force(&g),
+        force_norm: norm(&g),
+        tip_z: x[tz],
+        seconds: t0.elapsed().as_secs_f64(),
+    };
+    (x, report)
+}

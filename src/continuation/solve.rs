@@ -1,0 +1,84 @@
+//! One equilibrium of the continuation at a prescribed value of its control:
+//! the tip force (a minimization with the tip free along z), the tip
+//! displacement (a minimization with the tip's z held), or a point on a
+//! pseudo-arclength hyperplane in (z, F) (the bordered Newton corrector of
+//! [`super::arclength`]).
+use super::arclength;
+use crate::minimize::{minimize, Method, Params, Problem, Report, TipMode};
+use crate::model::Model;
+
+/// What a step prescribes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Target {
+    /// Tip force F along -z.
+    Force(f64),
+    /// Tip displacement z (downward from the start).
+    Displacement(f64),
+    /// The equilibrium on the hyperplane through `(z0, F0) + h t` normal to
+    /// the unit tangent `t = (tz, tf)`, F measured in units of `f_scale`.
+    Arclength { z0: f64, f0: f64, tz: f64, tf: f64, h: f64, f_scale: f64 },
+}
+
+/// The solver settings shared by every step.
+pub struct Settings {
+    pub tip: TipMode,
+    pub method: Method,
+    pub params: Params,
+    /// The tip's z at the start: z = z_tip0 - z_tip.
+    pub z_tip0: f64,
+}
+
+pub struct Solved {
+    pub x: Vec<f64>,
+    /// Tip force: the prescribed one, or the sheet's reaction.
+    pub force: f64,
+    pub z: f64,
+    pub report: Report,
+}
+
+/// The sheet's reaction at the tip, `-dE_el/dz_tip` (the force that holds it there).
+pub fn reaction(model: &Model, x: &[f64]) -> f64 {
+    let mut g = vec![0.0; x.len()];
+    model.energies(x, Some(&mut g));
+    -g[3 * model.tip() + 2]
+}
+
+/// The Problem whose Hessian decides stability under this target: the tip's
+/// z is free under force control and held otherwise.
+pub fn problem<'a>(model: &'a Model, s: &Settings, target: &Target) -> Problem<'a> {
+    match target {
+        Target::Force(_) => Problem::new(model, s.tip),
+        _ => Problem::displacement(model, s.tip),
+    }
+}
+
+pub fn solve(model: &mut Model, s: &Settings, start: &[f64], target: Target) -> Solved {
+    let tz = 3 * model.tip() + 2;
+    let mut x = start.to_vec();
+    match target {
+        Target::Force(f) => model.set_force(f),
+        Target::Displacement(z) => {
+            x[tz] = s.z_tip0 - z;
+            model.set_force(0.0);
+        }
+        Target::Arclength { .. } => model.set_force(0.0),
+    }
+    model.refresh(&x);
+    let (x, report) = match target {
+        Target::Arclength { z0, f0, tz: t_z, tf, h, f_scale } => {
+            let plane = arclength::Plane { z: z0 + h * t_z, f: f0 + h * tf * f_scale, tz: t_z, tf, f_scale };
+            arclength::correct(model, s, x, &plane)
+        }
+        _ => {
+            let p = problem(model, s, &target);
+            let mut m = s.method.build();
+            minimize(&p, m.as_mut(), x, &s.params, &mut |_| {})
+        }
+    };
+    let force = match target {
+        Target::Force(f) => f,
+        _ => reaction(model, &x),
+    };
+    let z = s.z_tip0 - x[tz];
+    Solved { x, force, z, report }
+}
