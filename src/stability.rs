@@ -98,6 +98,9 @@ fn lanczos_max(n: usize, steps: usize, op: &dyn Fn(&[f64]) -> Vec<f64>, project:
 
 /// The lowest eigenvalues of the Hessian at `x` (see the module docs).
 pub fn analyze(p: &Problem, x: &[f64]) -> Result<Stability, String> {
+    if !p.free.iter().any(|&f| f) {
+        return Err("no free coordinates".into());
+    }
     let h = p.hessian(x);
     let n = x.len();
     let mut chol = Cholesky::default();

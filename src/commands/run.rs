@@ -1,14 +1,11 @@
 //! `dcone run`: the continuation of a scene's [run] schedule, with resume.
 use super::cli::RunArgs;
-use crate::continuation::output::{read_checkpoint, write_outputs, Output};
-use crate::continuation::solve::Settings;
-use crate::continuation::{plots, Critical, Runner};
-use crate::minimize::Params;
+use crate::continuation::output::{read_checkpoint, write_outputs};
+use crate::continuation::{plots, Critical};
 use crate::scene::{build_model, Scene};
 use serde::Serialize;
 use std::io::IsTerminal;
 use std::path::PathBuf;
-use std::time::Duration;
 
 #[derive(Serialize)]
 pub struct RunSummary {
@@ -55,34 +52,21 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
         None
     };
     let model = build_model(&scene);
-    let tip = model.tip();
-    let settings = Settings {
-        tip: scene.load.tip,
-        method: scene.minimize.method,
-        params: Params {
-            ftol: scene.minimize.ftol,
-            max_iterations: scene.minimize.max_iterations,
-            time_limit: (scene.minimize.time_limit > 0.0).then(|| Duration::from_secs_f64(scene.minimize.time_limit)),
-            ..Default::default()
-        },
-        z_tip0: model.mesh.positions[3 * tip + 2],
-    };
-    let terminal = std::io::stderr().is_terminal() && !a.quiet;
-    let mut out = Output::new(&dir, terminal, !a.quiet)?;
     let n = model.n_vertices();
-    out.log(&format!(
-        "dcone run {} ({} vertices, control {:?}, method {}){}",
+    let terminal = std::io::stderr().is_terminal() && !a.quiet;
+    let title = format!("{}: R = {}, R_h = {}", a.scene.display(), scene.sheet.radius, scene.hole.as_ref().map_or(0.0, |h| h.radius));
+    if !a.quiet {
+    eprintln!(
+        "dcone run {} ({} vertices, control {:?}, method {}){} -> {}",
         a.scene.display(),
         n,
         scene.run.control,
         scene.minimize.method.key(),
-        if resume.is_some() { ", resumed" } else { "" }
-    ));
-    let title = format!("{}: R = {}, R_h = {}", a.scene.display(), scene.sheet.radius, scene.hole.as_ref().map_or(0.0, |h| h.radius));
-    let mut runner = Runner::new(scene, model, settings, resume, &mut out);
-    runner.run()?;
-    let state = runner.state.clone();
-    out.finish();
+        if resume.is_some() { ", resumed" } else { "" },
+        dir.display()
+    );
+    }
+    let state = crate::continuation::run(scene, model, &dir, resume, terminal, !a.quiet)?;
     plots::write(&dir, &state.rows, &state.events, &title)?;
     let last = state.rows.last();
     let summary = RunSummary {

@@ -10,12 +10,15 @@
 //! `k_t = H_zz - H_zy b` (= dF/dz along the branch), then
 //! `dz = -(N - c H_zy a) / (tz + c k_t)` with `c = tf / f_scale`, and
 //! `dy = -a - b dz`. Limit points of F(z) (where force control fails) are
-//! regular points here. A snap-back (z turning back) makes `H_yy` singular:
-//! the corrector then reports that it cannot continue.
+//! regular points here. Where `H_yy` is indefinite (off the curve, along the
+//! nearly-symmetric rotation about z, or past a snap-back in z) it is shifted
+//! until it factorizes: a modified Newton step with the same solution, which
+//! converges linearly instead of quadratically while the shift is on.
 use super::solve::Settings;
 use crate::minimize::problem::{dot, max_force, max_step, norm};
 use crate::minimize::{Problem, Report, Termination};
 use crate::model::Model;
+use crate::minimize::newton::{diagonal_scale, factor_shifted};
 use crate::sparse_cholesky::Cholesky;
 
 /// The hyperplane of one corrector: through `(z, f)`, normal `(tz, tf)` in (z, F / f_scale).
@@ -62,9 +65,13 @@ pub fn correct(model: &Model, s: &Settings, mut x: Vec<f64>, plane: &Plane) -> (
             break;
         }
         let h = p.hessian(&x);
-        if !chol.factor(&h, 0.0, &x) {
+        // Off the curve (a predicted point) or along the nearly-symmetric
+        // rotation about z, H_yy can be indefinite: shift it (a modified
+        // Newton step; the solution is that of the unshifted equations).
+        let mu_min = 1e-9 * diagonal_scale(&h);
+        if factor_shifted(&p, &mut chol, &h, 0.0, mu_min, &x).is_none() {
             status = Termination::Stalled;
-            message = "the displacement-controlled Hessian is not positive definite: z(F) turns back here (a snap-back), which this corrector cannot follow; take a smaller step or stop before it".into();
+            message = "no shift made the displacement-controlled Hessian factorizable; take a smaller arclength step".into();
             break;
         }
         model.hvp(&x, &e_tz, &mut col);

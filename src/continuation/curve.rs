@@ -22,9 +22,11 @@ pub struct Row {
     pub max_force: f64,
     pub iterations: usize,
     /// Lowest Hessian eigenvalue with the rotation about z projected out (NaN when not checked).
+    #[serde(with = "crate::io::nan_as_null")]
     pub lambda_min: f64,
     /// `minimum`, `saddle`, or `converged` (stability not checked).
     pub status: String,
+    #[serde(with = "crate::io::nan_as_null")]
     pub lambda_rotation: f64,
     /// Non-axisymmetric height harmonics (sigma), see `continuation::azimuthal`.
     pub asymmetry: f64,

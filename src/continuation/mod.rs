@@ -14,3 +14,15 @@ pub mod runner;
 pub mod solve;
 
 pub use runner::{Critical, RunState, Runner};
+
+/// Runs (or, with `resume`, continues) the continuation of `scene` on
+/// `model`, writing into `dir`; log lines go to stderr when `verbose`.
+pub fn run(scene: crate::scene::Scene, model: crate::model::Model, dir: &std::path::Path, resume: Option<RunState>, progress_bar: bool, verbose: bool) -> crate::error::Result<RunState> {
+    let settings = solve::Settings::from_scene(&scene, &model);
+    let mut out = output::Output::new(dir, progress_bar, verbose)?;
+    let mut runner = Runner::new(scene, model, settings, resume, &mut out);
+    runner.run()?;
+    let state = runner.state.clone();
+    out.finish();
+    Ok(state)
+}

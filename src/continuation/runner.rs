@@ -54,7 +54,9 @@ pub struct Critical {
     pub force_hi: f64,
     pub z_lo: f64,
     pub z_hi: f64,
+    #[serde(with = "crate::io::nan_as_null")]
     pub lambda_lo: f64,
+    #[serde(with = "crate::io::nan_as_null")]
     pub lambda_hi: f64,
     /// Dominant azimuthal wavenumber of the critical mode's z component.
     pub wavenumber: usize,
@@ -490,8 +492,8 @@ impl<'o> Runner<'o> {
             };
             let iterations = c.report.iterations;
             let dz = (c.z - last.z).abs();
-            self.accept(c, extra)?;
-            // adapt: grow where the response is smooth and cheap, shrink where it struggles
+            // adapt: grow where the response is smooth and cheap, shrink where
+            // it struggles (set before the checkpoint, which must hold it)
             let smooth = self.spec.control != Control::Force || dz < 0.5 * max_dz;
             self.state.h = if iterations <= 8 && smooth {
                 (1.5 * h).min(max_step)
@@ -500,6 +502,7 @@ impl<'o> Runner<'o> {
             } else {
                 h
             };
+            self.accept(c, extra)?;
         }
         Ok(())
     }

@@ -82,3 +82,21 @@ pub fn solve(model: &mut Model, s: &Settings, start: &[f64], target: Target) -> 
     let z = s.z_tip0 - x[tz];
     Solved { x, force, z, report }
 }
+
+impl Settings {
+    /// From the scene's `[load]` (tip mode) and `[minimize]` (method, ftol, limits).
+    pub fn from_scene(scene: &crate::scene::Scene, model: &Model) -> Self {
+        let m = &scene.minimize;
+        Settings {
+            tip: scene.load.tip,
+            method: m.method,
+            params: Params {
+                ftol: m.ftol,
+                max_iterations: m.max_iterations,
+                time_limit: (m.time_limit > 0.0).then(|| std::time::Duration::from_secs_f64(m.time_limit)),
+                ..Default::default()
+            },
+            z_tip0: model.mesh.positions[3 * model.tip() + 2],
+        }
+    }
+}

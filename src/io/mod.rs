@@ -31,3 +31,19 @@ pub fn bounds(x: &[f64], ring: &[[f64; 3]]) -> ([f64; 3], [f64; 3]) {
     }
     (lo, hi)
 }
+
+/// serde for an `f64` that may be NaN (not checked, not defined): NaN is
+/// written as `null` and read back from it (JSON has no NaN).
+pub mod nan_as_null {
+    use serde::{Deserialize, Deserializer, Serializer};
+    pub fn serialize<S: Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
+        if v.is_nan() {
+            s.serialize_none()
+        } else {
+            s.serialize_f64(*v)
+        }
+    }
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+        Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+    }
+}

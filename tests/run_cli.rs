@@ -1,0 +1,105 @@
+//! `dcone run` as a user meets it: outputs, a kill -9 and --resume that
+//! reproduces the uninterrupted curve exactly, refusals that lose nothing,
+//! and `dcone plot`.
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+
+fn dcone(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_dcone")).args(args).current_dir(env!("CARGO_MANIFEST_DIR")).output().unwrap()
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("dcone-run-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    let p = d.join(name);
+    let _ = std::fs::remove_dir_all(&p);
+    p
+}
+
+fn read(p: &Path) -> String {
+    std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+fn rows(dir: &Path) -> usize {
+    std::fs::read_to_string(dir.join("curve.csv")).map(|t| t.lines().count().saturating_sub(1)).unwrap_or(0)
+}
+
+#[test]
+fn a_killed_run_resumes_to_the_identical_curve() {
+    let scene = "problems/quickstart.toml";
+    let full = tmp("full");
+    let out = dcone(&["run", scene, "--out", full.to_str().unwrap(), "--quiet", "--json"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_str(String::from_utf8(out.stdout).unwrap().trim()).unwrap();
+    assert_eq!(v["status"], "finished");
+    let n_full = rows(&full);
+    assert!(n_full >= 10);
+    let header = read(&full.join("curve.csv")).lines().next().unwrap().to_string();
+    for col in ["force", "z", "z_over_d", "stretch", "bend", "self_avoid", "hole", "total", "max_force", "iterations", "lambda_min", "status"] {
+        assert!(header.split(',').any(|c| c == col), "curve.csv lacks {col}: {header}");
+    }
+    let events: serde_json::Value = serde_json::from_str(&read(&full.join("events.json"))).unwrap();
+    let dc = events.as_array().unwrap().iter().find(|e| e["kind"] == "dcone").expect("a dcone event");
+    for key in ["kind", "force", "z", "step"] {
+        assert!(dc.get(key).is_some(), "event lacks {key}");
+    }
+    assert_eq!(dc["force"], v["critical"]["force"]);
+    for f in ["force_z.png", "force_z.svg", "energies_z.png", "energies_z.svg", "critical_mode.snapshot.json", "critical_mode.vtk", "run.json", "snapshots/step_000000.vtk", "snapshots/step_000000.dump"] {
+        assert!(full.join(f).exists(), "{f} missing");
+    }
+
+    // the same run, killed (SIGKILL) mid-way, then resumed
+    let part = tmp("part");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_dcone"))
+        .args(["run", scene, "--out", part.to_str().unwrap(), "--quiet"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let t0 = std::time::Instant::now();
+    while rows(&part) < 4 && t0.elapsed().as_secs() < 120 {
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let n_killed = rows(&part);
+    assert!(n_killed >= 4 && n_killed < n_full, "killed after {n_killed} of {n_full} rows");
+    // without --resume the directory is not overwritten
+    let out = dcone(&["run", scene, "--out", part.to_str().unwrap(), "--quiet"]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--resume"), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(rows(&part), n_killed);
+    let out = dcone(&["run", scene, "--out", part.to_str().unwrap(), "--resume", "--quiet"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(read(&part.join("curve.csv")), read(&full.join("curve.csv")), "resumed curve differs");
+    assert_eq!(read(&part.join("events.json")), read(&full.join("events.json")));
+
+    // `dcone plot` redraws from the files
+    std::fs::remove_file(part.join("force_z.png")).unwrap();
+    let out = dcone(&["plot", part.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(part.join("force_z.png").exists());
+}
+
+#[test]
+fn resume_refuses_a_changed_scene_and_bad_run_fields_are_named() {
+    let dir = tmp("changed");
+    let scene = tmp("scene.toml");
+    let text = read(&PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("problems/quickstart.toml")).replace("max_force = 12000.0", "max_force = 600.0");
+    std::fs::write(&scene, &text).unwrap();
+    let out = dcone(&["run", scene.to_str().unwrap(), "--out", dir.to_str().unwrap(), "--quiet"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    std::fs::write(&scene, text.replace("step = 250.0", "step = 200.0")).unwrap();
+    let out = dcone(&["run", scene.to_str().unwrap(), "--out", dir.to_str().unwrap(), "--resume"]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("changed"), "{}", String::from_utf8_lossy(&out.stderr));
+    for (bad, field) in [("step = 250.0", "step = -1.0"), ("control = \"force\"", "control = \"sideways\""), ("max_force = 600.0", "fc_tolerance = 2.0\nmax_force = 600.0")] {
+        std::fs::write(&scene, text.replace(bad, field)).unwrap();
+        let out = dcone(&["run", scene.to_str().unwrap(), "--out", tmp("bad").to_str().unwrap()]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success());
+        let name = field.split(" =").next().unwrap().split('\n').next().unwrap();
+        assert!(err.contains(name), "error for {field:?} should name it: {err}");
+    }
+}
