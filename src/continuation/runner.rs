@@ -7,7 +7,7 @@ use super::azimuthal::{Rings, Spectrum};
 use super::curve::Row;
 use super::events::{Detector, Event, Thresholds};
 use super::output::Output;
-use super::solve::{problem, solve, Settings, Target};
+use super::solve::{descend_along, problem, solve, Settings, Target};
 use crate::minimize::problem::max_step;
 use crate::minimize::Report;
 use crate::model::{Energies, Model};
@@ -228,8 +228,19 @@ impl<'o> Runner<'o> {
         let tol = self.spec.fc_tolerance;
         let mut bisections = 0;
         let asym_ref = self.state.asym_ref;
+        // regula falsi on lambda_min (Illinois: an end kept twice has its
+        // value halved) while both ends have a signed eigenvalue; bisection
+        // where lambda jumps or the asymmetry decided
+        let mut lam_lo = lo.lambda();
+        let mut lam_hi = lambda_hi;
+        let mut kept: i8 = 0; // +1 lo kept last time, -1 hi kept
         while h_hi - h_lo > 0.25 * tol * self.bracket_scale(&lo).max(1e-12) && bisections < 60 {
-            let h = 0.5 * (h_lo + h_hi);
+            let w = h_hi - h_lo;
+            let h = if lam_lo > 0.0 && lam_hi < 0.0 {
+                (h_lo + w * lam_lo / (lam_lo - lam_hi)).clamp(h_lo + 0.02 * w, h_hi - 0.02 * w)
+            } else {
+                h_lo + 0.5 * w
+            };
             let x_lo = lo.x.clone();
             let t = self.target(h);
             let c = self.evaluate(&x_lo, t, "symmetric");
@@ -245,10 +256,20 @@ impl<'o> Runner<'o> {
             ));
             if stable {
                 h_lo = h;
+                lam_lo = c.lambda();
                 lo = c;
+                if kept == -1 {
+                    lam_hi *= 0.5;
+                }
+                kept = -1;
             } else {
                 h_hi = h;
                 (f_hi, z_hi, lambda_hi) = (c.force, c.z, c.lambda());
+                lam_hi = if c.saddle() { c.lambda() } else { f64::NAN };
+                if kept == 1 {
+                    lam_lo *= 0.5;
+                }
+                kept = 1;
             }
         }
         let mode = lo.stability.as_ref().map(|s| s.mode.clone()).unwrap_or_default();
@@ -286,7 +307,9 @@ impl<'o> Runner<'o> {
         if !mode.is_empty() {
             let scale = eps / max_step(&mode).max(1e-300);
             for (sign, name) in [(1.0, "+mode"), (-1.0, "-mode")] {
-                let start: Vec<f64> = c.x.iter().zip(&mode).map(|(x, m)| x + sign * scale * m).collect();
+                let v: Vec<f64> = mode.iter().map(|m| sign * m).collect();
+                let s_max = 2.0 / max_step(&mode).max(1e-300);
+                let start = descend_along(&mut self.model, &target, &c.x, &v, scale, s_max);
                 let t = self.evaluate(&start, target, name);
                 self.out.log(&format!("  branch {name}: {} energy {:.10e} lambda_min {:.4e} asymmetry {:.3e}", t.report.status.key(), t.energy(), t.lambda(), t.spectrum.asymmetry()));
                 if t.converged() && !t.saddle() && best.as_ref().is_none_or(|b| t.energy() < b.energy()) {

@@ -100,3 +100,43 @@ impl Settings {
         }
     }
 }
+
+/// From an unstable equilibrium `x`, the lowest energy along `x + s v`,
+/// `s0 <= s <= s_max` (doubling, then a parabola through the three points
+/// around the lowest). Leaving a shallow saddle this way reaches the next
+/// basin in a few dozen energy evaluations, where shifted Newton steps
+/// along the nearly flat mode would each grow it by a few per cent only.
+pub fn descend_along(model: &mut Model, target: &Target, x: &[f64], v: &[f64], s0: f64, s_max: f64) -> Vec<f64> {
+    model.set_force(match target {
+        Target::Force(f) => *f,
+        _ => 0.0,
+    });
+    model.refresh(x);
+    let at = |s: f64| -> Vec<f64> { x.iter().zip(v).map(|(a, b)| a + s * b).collect() };
+    let mut pts = vec![(0.0, model.energy(x))];
+    let mut s = s0;
+    while s <= s_max {
+        let e = model.energy(&at(s));
+        if !e.is_finite() {
+            break;
+        }
+        pts.push((s, e));
+        if e > pts[pts.len() - 2].1 {
+            break;
+        }
+        s *= 2.0;
+    }
+    let m = pts.iter().enumerate().fold(0, |b, (i, p)| if p.1 < pts[b].1 { i } else { b });
+    if m == 0 {
+        return at(s0);
+    }
+    if m + 1 == pts.len() {
+        return at(pts[m].0);
+    }
+    let ((a, fa), (b, fb), (c, fc)) = (pts[m - 1], pts[m], pts[m + 1]);
+    let den = (b - a) * (fb - fc) - (b - c) * (fb - fa);
+    let s_star = if den.abs() > 0.0 { b - 0.5 * ((b - a).powi(2) * (fb - fc) - (b - c).powi(2) * (fb - fa)) / den } else { b };
+    let s_star = s_star.clamp(a, c);
+    let e_star = model.energy(&at(s_star));
+    at(if e_star < fb { s_star } else { b })
+}
