@@ -15,7 +15,8 @@ pub struct Model {
     pub load: Load,
     /// Fixed ring vertices (for export; the hole term holds its own copy).
     pub ring: Vec<[f64; 3]>,
-    /// Sheet vertices held in place (all three coordinates), e.g. a truss's supports.
+    /// Coordinates (indices into x, `3 vertex + axis`) held in place, e.g. a
+    /// truss's supports, or the pin that fixes the rotation about z.
     pub held: Vec<usize>,
 }
 

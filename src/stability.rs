@@ -55,6 +55,12 @@ pub fn rotation_mode(p: &Problem, x: &[f64]) -> Vec<f64> {
     r
 }
 
+fn largest_ritz(alpha: &[f64], beta: &[f64]) -> f64 {
+    let k = alpha.len();
+    let t = DMatrix::from_fn(k, k, |i, j| if i == j { alpha[i] } else if i + 1 == j || j + 1 == i { beta[i.min(j)] } else { 0.0 });
+    SymmetricEigen::new(t).eigenvalues.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+}
+
 /// Largest eigenpair of a symmetric operator on the range of `project`.
 fn lanczos_max(n: usize, steps: usize, op: &dyn Fn(&[f64]) -> Vec<f64>, project: &dyn Fn(&mut [f64])) -> (f64, Vec<f64>, usize) {
     let mut rng = SplitMix64::new(12345);
@@ -65,6 +71,7 @@ fn lanczos_max(n: usize, steps: usize, op: &dyn Fn(&[f64]) -> Vec<f64>, project:
     let mut basis: Vec<Vec<f64>> = vec![q];
     let mut alpha = Vec::new();
     let mut beta: Vec<f64> = Vec::new();
+    let mut last_theta = f64::NAN;
     for j in 0..steps.min(n) {
         let mut w = op(&basis[j]);
         project(&mut w);
@@ -80,6 +87,14 @@ fn lanczos_max(n: usize, steps: usize, op: &dyn Fn(&[f64]) -> Vec<f64>, project:
         let bn = dot(&w, &w).sqrt();
         if bn < 1e-12 * a.abs().max(1e-300) || j + 1 == steps.min(n) {
             break;
+        }
+        // converged: the largest Ritz value stopped moving (checked every 4 steps)
+        if j >= 8 && j % 4 == 0 {
+            let theta = largest_ritz(&alpha, &beta);
+            if (theta - last_theta).abs() <= 1e-11 * theta.abs() {
+                break;
+            }
+            last_theta = theta;
         }
         beta.push(bn);
         basis.push(w.iter().map(|v| v / bn).collect());
@@ -98,6 +113,11 @@ fn lanczos_max(n: usize, steps: usize, op: &dyn Fn(&[f64]) -> Vec<f64>, project:
 
 /// The lowest eigenvalues of the Hessian at `x` (see the module docs).
 pub fn analyze(p: &Problem, x: &[f64]) -> Result<Stability, String> {
+    analyze_with(p, x, true)
+}
+
+/// As [`analyze`]; without `all`, `lambda_min_all` is not computed (NaN), which halves the work.
+pub fn analyze_with(p: &Problem, x: &[f64], all: bool) -> Result<Stability, String> {
     if !p.free.iter().any(|&f| f) {
         return Err("no free coordinates".into());
     }
@@ -133,7 +153,7 @@ pub fn analyze(p: &Problem, x: &[f64]) -> Result<Stability, String> {
         let c = dot(v, &r);
         v.iter_mut().zip(&r).for_each(|(vi, ri)| *vi -= c * ri);
     };
-    let (theta_all, _, _) = lanczos_max(n, steps, &op, &proj_free);
+    let theta_all = if all { lanczos_max(n, steps, &op, &proj_free).0 } else { f64::NAN };
     let (theta, mode, k) = lanczos_max(n, steps, &op, &proj_rot);
     Ok(Stability { lambda_min: 1.0 / theta - shift, lambda_min_all: 1.0 / theta_all - shift, lambda_rotation, shift, steps: k, mode })
 }

@@ -202,3 +202,39 @@ fn near_zero_soft_modes_end_honestly() {
         }
     }
 }
+
+#[test]
+fn just_below_the_dcone_every_method_ends_honestly() {
+    // locate the d-cone of the quickstart scene with the continuation, then
+    // start every method from its last stable state (lambda_min near zero),
+    // perturbed, at that load
+    let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("problems/quickstart.toml");
+    let text = std::fs::read_to_string(&path).unwrap().replace("max_force = 12000.0", "max_force = 3000.0");
+    let sc = dcone::scene::Scene::from_toml(&text).unwrap();
+    let dir = std::env::temp_dir().join(format!("dcone-below-fc-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let state = dcone::continuation::run(sc.clone(), dcone::scene::build_model(&sc), &dir, None, false, false).unwrap();
+    let crit = state.critical.expect("the quickstart scene has a d-cone below F = 3000");
+    let soft = crit.lambda_lo;
+    let mut model = dcone::scene::build_model(&sc);
+    let x_c = dcone::io::snapshot::Snapshot::read(&dir.join("critical.snapshot.json"), model.n_vertices()).unwrap().x;
+    model.set_force(crit.force_lo);
+    let stiff = analyze(&Problem::new(&model, TipMode::Axis), &model.mesh.positions.clone()).map(|s| s.lambda_min).unwrap_or(f64::NAN);
+    println!("F_c bracket {} .. {}, lambda_min below {soft:e} (flat start: {stiff:e})", crit.force_lo, crit.force_hi);
+    assert!(soft > 0.0 && soft < 0.1, "a soft mode near zero: {soft}");
+    let mut x0 = x_c.clone();
+    dcone::mesh::placement::perturb(&mut x0, 1e-3, 7, &[model.tip()]);
+    let params = Params { ftol: 1e-6, max_iterations: 100_000, time_limit: Some(std::time::Duration::from_secs(2)), ..Default::default() };
+    for method in Method::ALL {
+        let (x, r) = run(&model, method, TipMode::Axis, x0.clone(), &params);
+        println!("{}: {:?} {} ({} it, max force {:.2e})", r.method, r.status, r.message, r.iterations, r.max_force);
+        assert_honest(method.key(), &model, TipMode::Axis, &x, &r, params.ftol);
+        if r.status != Termination::Converged {
+            assert!(!r.message.is_empty(), "{}: a failure must say why", r.method);
+        }
+    }
+    let (x, r) = run(&model, Method::Newton, TipMode::Axis, x0, &params);
+    assert_eq!(r.status, Termination::Converged, "{}", r.message);
+    let s = analyze(&Problem::new(&model, TipMode::Axis), &x).unwrap();
+    assert!(s.lambda_min > 0.0, "Newton just below F_c must end on a minimum: {}", s.lambda_min);
+}

@@ -1,4 +1,7 @@
-//! Events of a continuation (`events.json`): found from the accepted rows by
+//! Events of a continuation (`events.json`): `first_contact`, `dcone`,
+//! `snap_through` (z jumps at nearly constant F), `force_drop` (the reaction
+//! falls at nearly constant z: a snap seen under z control), `plateau`,
+//! `satellite_dcone`. Found from the accepted rows by
 //! small pure detectors, so that each can be tested on a synthetic curve.
 //! The `dcone` event is found by the runner itself (it needs the bisection).
 use super::curve::Row;
@@ -37,6 +40,8 @@ pub struct Thresholds {
     pub plateau_slope: f64,
     pub plateau_min_dz: f64,
     pub satellite_drop: f64,
+    /// Displacement or arclength control: a step whose reaction falls by more than this fraction is a `force_drop`.
+    pub drop_fraction: f64,
     /// Force control cannot see force drops (no satellite d-cone) and every
     /// big z jump is a snap; displacement control cannot snap in z.
     pub force_controlled: bool,
@@ -71,6 +76,10 @@ impl Detector {
             if !th.displacement_controlled && dz.abs() > th.snap_dz && df.abs() <= 0.05 * r.force.abs().max(p.force.abs()) {
                 out.push(Event::new("snap_through", r.force, p.z, k).with("z_after", r.z).with("force_before", p.force));
             }
+            // under z control a snap shows as a drop of the reaction at nearly constant z
+            if !th.force_controlled && p.force > 0.0 && df < -th.drop_fraction * p.force {
+                out.push(Event::new("force_drop", p.force, p.z, k).with("force_after", r.force).with("z_after", r.z).with("drop", p.force / r.force.max(1e-300)));
+            }
             // plateau: slope dF/dz below a fraction of the secant F/z
             let flat = dz > 0.0 && r.z > 0.0 && (df / dz).abs() < th.plateau_slope * (r.force / r.z).abs();
             match (self.plateau_start, flat) {
@@ -89,7 +98,7 @@ impl Detector {
         }
         if self.dcone_seen && !th.force_controlled {
             match self.peak {
-                Some((pk, pf)) if r.force < pf / th.satellite_drop => {
+                Some((pk, pf)) if pf > 0.0 && r.force < pf / th.satellite_drop => {
                     out.push(
                         Event::new("satellite_dcone", pf, rows[pk].z, k)
                             .with("peak_step", pk)
@@ -97,10 +106,12 @@ impl Detector {
                             .with("z_after", r.z)
                             .with("drop", pf / r.force.max(1e-300)),
                     );
-                    self.peak = Some((k, r.force));
+                    // a new peak starts at the next positive force
+                    self.peak = None;
                 }
                 Some((_, pf)) if r.force <= pf => {}
-                _ => self.peak = Some((k, r.force)),
+                _ if r.force > 0.0 => self.peak = Some((k, r.force)),
+                _ => {}
             }
         }
         out
@@ -155,7 +166,7 @@ mod tests {
     }
 
     fn th(force_controlled: bool) -> Thresholds {
-        Thresholds { snap_dz: 0.3, plateau_slope: 0.1, plateau_min_dz: 1.0, satellite_drop: 3.0, force_controlled, displacement_controlled: !force_controlled }
+        Thresholds { snap_dz: 0.3, plateau_slope: 0.1, plateau_min_dz: 1.0, satellite_drop: 3.0, drop_fraction: 0.2, force_controlled, displacement_controlled: !force_controlled }
     }
 
     #[test]
@@ -178,9 +189,14 @@ mod tests {
         let sat: Vec<&Event> = ev.iter().filter(|e| e.kind == "satellite_dcone").collect();
         assert_eq!(sat.len(), 1, "{ev:?}");
         assert_eq!((sat[0].force, sat[0].z, sat[0].step), (8.0, 3.0, 4));
+        let drops: Vec<&Event> = ev.iter().filter(|e| e.kind == "force_drop").collect();
+        assert_eq!(drops.len(), 1, "{ev:?}");
+        assert_eq!((drops[0].force, drops[0].z, drops[0].step), (7.0, 3.5, 4));
         // no satellite before the d-cone, nor for a drop below the factor
         let ev = run(&c, &th(false), 99);
         assert!(ev.iter().all(|e| e.kind != "satellite_dcone"));
+        let negative = [(1.0, 1.0, 0.0), (8.0, 2.0, 0.0), (1.0, 3.0, 0.0), (-2.0, 3.2, 0.0), (-1.5, 3.3, 0.0), (-1.0, 3.4, 0.0), (0.5, 3.5, 0.0)];
+        assert_eq!(run(&negative, &th(false), 0).iter().filter(|e| e.kind == "satellite_dcone").count(), 1);
         let mild = [(1.0, 1.0, 0.0), (5.0, 2.0, 0.0), (8.0, 3.0, 0.0), (3.0, 3.5, 0.0)];
         assert!(run(&mild, &th(false), 0).iter().all(|e| e.kind != "satellite_dcone"));
     }

@@ -13,7 +13,7 @@ use crate::minimize::Report;
 use crate::model::{Energies, Model};
 use crate::rng::SplitMix64;
 use crate::scene::{Control, RunSpec, Scene};
-use crate::stability::{analyze, Stability};
+use crate::stability::{analyze_with, Stability};
 use serde::{Deserialize, Serialize};
 
 /// Everything needed to continue a run (written to `checkpoint.json`).
@@ -115,6 +115,7 @@ impl<'o> Runner<'o> {
             plateau_slope: spec.plateau_slope,
             plateau_min_dz: spec.plateau_min_dz,
             satellite_drop: spec.satellite_drop,
+            drop_fraction: 0.2,
             force_controlled: spec.control == Control::Force,
             displacement_controlled: spec.control == Control::Displacement,
         };
@@ -142,7 +143,7 @@ impl<'o> Runner<'o> {
         let energies = self.model.energies(&s.x, None);
         let stability = if self.spec.stability && s.report.status == crate::minimize::Termination::Converged {
             let p = problem(&self.model, &self.settings, &target);
-            analyze(&p, &s.x).map_err(|e| self.out.log(&format!("second-order check failed: {e}"))).ok()
+            analyze_with(&p, &s.x, false).map_err(|e| self.out.log(&format!("second-order check failed: {e}"))).ok()
         } else {
             None
         };
@@ -306,14 +307,30 @@ impl<'o> Runner<'o> {
         let mut best: Option<Candidate> = None;
         if !mode.is_empty() {
             let scale = eps / max_step(&mode).max(1e-300);
-            for (sign, name) in [(1.0, "+mode"), (-1.0, "-mode")] {
-                let v: Vec<f64> = mode.iter().map(|m| sign * m).collect();
-                let s_max = 2.0 / max_step(&mode).max(1e-300);
-                let start = descend_along(&mut self.model, &target, &c.x, &v, scale, s_max);
+            let s_max = 2.0 / max_step(&mode).max(1e-300);
+            // descend along both signs (cheap: energies only), then minimize
+            // from the lower first; the other only if that one fails
+            let mut starts: Vec<(Vec<f64>, f64, &str)> = [(1.0, "+mode"), (-1.0, "-mode")]
+                .into_iter()
+                .map(|(sign, name)| {
+                    let v: Vec<f64> = mode.iter().map(|m| sign * m).collect();
+                    let (x, e) = descend_along(&mut self.model, &target, &c.x, &v, scale, s_max);
+                    (x, e, name)
+                })
+                .collect();
+            starts.sort_by(|a, b| a.1.total_cmp(&b.1));
+            for (start, e_line, name) in starts {
                 let t = self.evaluate(&start, target, name);
-                self.out.log(&format!("  branch {name}: {} energy {:.10e} lambda_min {:.4e} asymmetry {:.3e}", t.report.status.key(), t.energy(), t.lambda(), t.spectrum.asymmetry()));
-                if t.converged() && !t.saddle() && best.as_ref().is_none_or(|b| t.energy() < b.energy()) {
+                self.out.log(&format!(
+                    "  branch {name}: descent to {e_line:.10e}, then {} energy {:.10e} lambda_min {:.4e} asymmetry {:.3e}",
+                    t.report.status.key(),
+                    t.energy(),
+                    t.lambda(),
+                    t.spectrum.asymmetry()
+                ));
+                if t.converged() && !t.saddle() {
                     best = Some(t);
+                    break;
                 }
             }
         }

@@ -106,7 +106,7 @@ impl Settings {
 /// around the lowest). Leaving a shallow saddle this way reaches the next
 /// basin in a few dozen energy evaluations, where shifted Newton steps
 /// along the nearly flat mode would each grow it by a few per cent only.
-pub fn descend_along(model: &mut Model, target: &Target, x: &[f64], v: &[f64], s0: f64, s_max: f64) -> Vec<f64> {
+pub fn descend_along(model: &mut Model, target: &Target, x: &[f64], v: &[f64], s0: f64, s_max: f64) -> (Vec<f64>, f64) {
     model.set_force(match target {
         Target::Force(f) => *f,
         _ => 0.0,
@@ -128,15 +128,20 @@ pub fn descend_along(model: &mut Model, target: &Target, x: &[f64], v: &[f64], s
     }
     let m = pts.iter().enumerate().fold(0, |b, (i, p)| if p.1 < pts[b].1 { i } else { b });
     if m == 0 {
-        return at(s0);
+        let e = pts.get(1).map_or(f64::INFINITY, |p| p.1);
+        return (at(s0), e);
     }
     if m + 1 == pts.len() {
-        return at(pts[m].0);
+        return (at(pts[m].0), pts[m].1);
     }
     let ((a, fa), (b, fb), (c, fc)) = (pts[m - 1], pts[m], pts[m + 1]);
     let den = (b - a) * (fb - fc) - (b - c) * (fb - fa);
     let s_star = if den.abs() > 0.0 { b - 0.5 * ((b - a).powi(2) * (fb - fc) - (b - c).powi(2) * (fb - fa)) / den } else { b };
     let s_star = s_star.clamp(a, c);
     let e_star = model.energy(&at(s_star));
-    at(if e_star < fb { s_star } else { b })
+    if e_star < fb {
+        (at(s_star), e_star)
+    } else {
+        (at(b), fb)
+    }
 }

@@ -128,7 +128,7 @@ impl Minimizer for Newton {
         }
         let h = p.hessian(&s.x);
         let diag_scale = diagonal_scale(&h);
-        let mu_min = 1e-9 * diag_scale;
+        let mu_min = 1e-12 * diag_scale;
         let Some(mu) = factor_shifted(p, &mut self.cholesky, &h, self.mu, mu_min, &s.x) else {
             return Step::Fail(Termination::Stalled, "no shift made the Hessian factorizable; try --method newton-cg".into());
         };

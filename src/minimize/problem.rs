@@ -52,8 +52,8 @@ impl<'a> Problem<'a> {
         if hold_tip_z {
             free[3 * t + 2] = false;
         }
-        for &v in &model.held {
-            free[3 * v..3 * v + 3].iter_mut().for_each(|f| *f = false);
+        for &c in &model.held {
+            free[c] = false;
         }
         Problem {
             model,

@@ -63,6 +63,13 @@ pub fn build_model_from_lammps(scene: &Scene, data: &LammpsData) -> Result<Model
     Ok(assemble(scene, mesh, ring))
 }
 
+/// The vertex nearest to (tip + d, tip y): its y pins the rotation about z.
+pub fn rotation_pin(x: &[f64], tip: usize, d: f64) -> usize {
+    let (tx, ty) = (x[3 * tip], x[3 * tip + 1]);
+    let dist = |i: usize| (x[3 * i] - tx - d).hypot(x[3 * i + 1] - ty);
+    (0..x.len() / 3).filter(|&i| i != tip).min_by(|&a, &b| dist(a).total_cmp(&dist(b))).unwrap_or(tip)
+}
+
 fn assemble(scene: &Scene, mesh: Mesh, ring: Vec<[f64; 3]>) -> Model {
     let n = mesh.n_vertices();
     let t = &mesh.topology;
@@ -88,5 +95,9 @@ fn assemble(scene: &Scene, mesh: Mesh, ring: Vec<[f64; 3]>) -> Model {
     }
     let load = Load { force: scene.load.force, tip: mesh.tip };
     let ring = if scene.hole.is_some() { ring } else { Vec::new() };
-    Model { mesh, terms, load, ring, held: Vec::new() }
+    let mut held = Vec::new();
+    if scene.load.pin_rotation {
+        held.push(3 * rotation_pin(&mesh.positions, mesh.tip, scene.sheet.spacing) + 1);
+    }
+    Model { mesh, terms, load, ring, held }
 }

@@ -294,6 +294,12 @@ pub struct LoadSpec {
     /// `free`: all three free (LAMMPS `fix addforce`).
     #[serde(default)]
     pub tip: crate::minimize::TipMode,
+    /// Hold the tangential (y) coordinate of the tip's neighbour on the +x
+    /// axis: fixes the rigid rotation about z, which the discrete ring makes
+    /// only nearly a symmetry, so that the Hessian has no (nearly) free
+    /// rotation and Newton converges quadratically on soft branches.
+    #[serde(default)]
+    pub pin_rotation: bool,
 }
 
 fn default_shape() -> Shape {
