@@ -144,6 +144,13 @@ fn quickstart_dcone_matches_where_perturbed_force_stepping_leaves_the_symmetric_
     // the branch switch broke the symmetry: asymmetry from ~1e-4 to the mode's
     let after = dc[0].details["asymmetry_after"].as_f64().unwrap();
     assert!(after > 1e-2, "{after}");
+    // displacement control finds the same critical point
+    let zc = quickstart_with("control = \"displacement\"\nstart = 0.15\nstep = 0.05\nmax_step = 0.2\nmax_z = 0.8");
+    let sd = dcone::continuation::run(zc.clone(), build_model(&zc), &tmp("qs-dcone-z"), None, false, false).unwrap();
+    let cd = sd.critical.clone().expect("a d-cone under displacement control");
+    println!("F_c: force control {} displacement control {} (z_c {} vs {})", crit.force, cd.force, crit.z, cd.z);
+    assert!((cd.force - crit.force).abs() < 2e-3 * crit.force, "F_c {} (z control) vs {} (F control)", cd.force, crit.force);
+    assert_eq!(cd.wavenumber, crit.wavenumber);
     // plain force stepping (no bisection, no branch switching) from a start
     // perturbed by 1e-3: where does its asymmetry leave the perturbation's size?
     let noisy = Scene::from_toml(&std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("problems/quickstart.toml")).unwrap().replace("noise = 0.0", "noise = 0.001")).unwrap();
