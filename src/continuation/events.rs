@@ -48,6 +48,22 @@ pub struct Thresholds {
     pub displacement_controlled: bool,
 }
 
+impl Thresholds {
+    /// From the scene's `[run]` and the lattice spacing `d`.
+    pub fn from_spec(spec: &crate::scene::RunSpec, d: f64) -> Self {
+        use crate::scene::Control;
+        Thresholds {
+            snap_dz: spec.max_dz(d),
+            plateau_slope: spec.plateau_slope,
+            plateau_min_dz: spec.plateau_min_dz,
+            satellite_drop: spec.satellite_drop,
+            drop_fraction: 0.2,
+            force_controlled: spec.control == Control::Force,
+            displacement_controlled: spec.control == Control::Displacement,
+        }
+    }
+}
+
 /// What the detectors remember between rows (checkpointed).
 #[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
 pub struct Detector {

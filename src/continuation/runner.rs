@@ -110,15 +110,7 @@ impl<'o> Runner<'o> {
         let spec = scene.run.clone();
         let d = scene.sheet.spacing;
         let rings = Rings::new(&model.mesh.positions, d);
-        let thresholds = Thresholds {
-            snap_dz: spec.max_dz(d),
-            plateau_slope: spec.plateau_slope,
-            plateau_min_dz: spec.plateau_min_dz,
-            satellite_drop: spec.satellite_drop,
-            drop_fraction: 0.2,
-            force_controlled: spec.control == Control::Force,
-            displacement_controlled: spec.control == Control::Displacement,
-        };
+        let thresholds = Thresholds::from_spec(&spec, d);
         let state = resume.unwrap_or_else(|| RunState {
             format: FORMAT.into(),
             scene,
