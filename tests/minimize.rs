@@ -219,8 +219,7 @@ fn just_below_the_dcone_every_method_ends_honestly() {
     let mut model = dcone::scene::build_model(&sc);
     let x_c = dcone::io::snapshot::Snapshot::read(&dir.join("critical.snapshot.json"), model.n_vertices()).unwrap().x;
     model.set_force(crit.force_lo);
-    let stiff = analyze(&Problem::new(&model, TipMode::Axis), &model.mesh.positions.clone()).map(|s| s.lambda_min).unwrap_or(f64::NAN);
-    println!("F_c bracket {} .. {}, lambda_min below {soft:e} (flat start: {stiff:e})", crit.force_lo, crit.force_hi);
+    println!("F_c bracket {} .. {}, lambda_min below {soft:e}", crit.force_lo, crit.force_hi);
     assert!(soft > 0.0 && soft < 0.1, "a soft mode near zero: {soft}");
     let mut x0 = x_c.clone();
     dcone::mesh::placement::perturb(&mut x0, 1e-3, 7, &[model.tip()]);

@@ -227,6 +227,7 @@ impl<'o> Runner<'o> {
         let mut lam_lo = lo.lambda();
         let mut lam_hi = lambda_hi;
         let mut kept: i8 = 0; // +1 lo kept last time, -1 hi kept
+        let mut x_hi: Option<(f64, Vec<f64>)> = hi.saddle().then(|| (h_hi, hi.x.clone()));
         while h_hi - h_lo > 0.25 * tol * self.bracket_scale(&lo).max(1e-12) && bisections < 60 {
             let w = h_hi - h_lo;
             let h = if lam_lo > 0.0 && lam_hi < 0.0 {
@@ -234,9 +235,18 @@ impl<'o> Runner<'o> {
             } else {
                 h_lo + 0.5 * w
             };
-            let x_lo = lo.x.clone();
+            // start on the chord from the stable point to the nearest known
+            // point of the same (symmetric) branch above: Newton then needs a
+            // few iterations instead of re-deforming from the lower point
+            let start: Vec<f64> = match &x_hi {
+                Some((hh, xh)) if *hh > h_lo => {
+                    let r = (h - h_lo) / (hh - h_lo);
+                    lo.x.iter().zip(xh).map(|(a, b)| a + r * (b - a)).collect()
+                }
+                _ => lo.x.clone(),
+            };
             let t = self.target(h);
-            let c = self.evaluate(&x_lo, t, "symmetric");
+            let c = self.evaluate(&start, t, "symmetric");
             bisections += 1;
             let stable = c.converged() && !self.unstable(&c, asym_ref);
             self.out.log(&format!(
@@ -258,6 +268,9 @@ impl<'o> Runner<'o> {
             } else {
                 h_hi = h;
                 (f_hi, z_hi, lambda_hi) = (c.force, c.z, c.lambda());
+                if c.saddle() {
+                    x_hi = Some((h, c.x.clone()));
+                }
                 lam_hi = if c.saddle() { c.lambda() } else { f64::NAN };
                 if kept == 1 {
                     lam_lo *= 0.5;
