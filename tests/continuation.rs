@@ -178,3 +178,26 @@ fn quickstart_dcone_matches_where_perturbed_force_stepping_leaves_the_symmetric_
     let leave = trace.iter().find(|t| t.0 >= 2000.0 && t.1 > mid).unwrap().0;
     assert!((leave - crit.force).abs() < 0.03 * crit.force, "perturbed stepping leaves at F = {leave}, the d-cone event says F_c = {}", crit.force);
 }
+
+#[test]
+fn pulling_through_a_small_hole_reports_the_first_contact() {
+    // R = 8 through R_h = 2.5 under z control: the sheet folds on itself
+    let scene = Scene::from_toml(
+        "[sheet]\nradius = 8.0\n[stretch]\nk = 5.7e5\n[bend]\nJ = 2850.0\n[self_avoid]\n[hole]\nradius = 2.5\ncount = 282\n\
+         [run]\ncontrol = \"displacement\"\nstart = 0.2\nstep = 0.2\nmax_step = 0.5\nmax_z = 3.0\nstability = false\n",
+    )
+    .unwrap();
+    let dir = tmp("contact");
+    let s = dcone::continuation::run(scene.clone(), build_model(&scene), &dir, None, false, false).unwrap();
+    assert!(!s.failed, "{:?}", s.finished);
+    let first: Vec<_> = s.events.iter().filter(|e| e.kind == "first_contact").collect();
+    assert_eq!(first.len(), 1, "{:?}", s.events);
+    let k = first[0].step;
+    assert!(k > 0 && s.rows[k].self_avoid > 0.0 && s.rows[..k].iter().all(|r| r.self_avoid == 0.0));
+    assert_eq!((first[0].force, first[0].z), (s.rows[k].force, s.rows[k].z));
+    // unchecked rows say so, and NaN round-trips through the checkpoint
+    assert!(s.rows.iter().all(|r| r.status == "converged" && r.lambda_min.is_nan()));
+    let back = dcone::continuation::output::read_checkpoint(&dir.join("checkpoint.json")).unwrap();
+    assert!(back.rows[0].lambda_min.is_nan());
+    assert!(dir.join(format!("snapshots/step_{k:06}.vtk")).exists(), "a snapshot at the event");
+}
