@@ -182,6 +182,11 @@ impl<'o> Runner<'o> {
                 }
                 x.clone()
             }
+            // the first z step: the secant from the undeformed start (z = 0)
+            (None, Control::Displacement | Control::Arclength) if self.state.rows.len() == 1 && self.state.rows[0].z > 0.0 => {
+                let r = h / self.state.rows[0].z;
+                x.iter().zip(&self.model.mesh.positions).map(|(xi, pi)| xi + r * (xi - pi)).collect()
+            }
             _ => x.clone(),
         }
     }
@@ -212,7 +217,6 @@ impl<'o> Runner<'o> {
     /// candidate at step `h_hi`; every trial is warm-started from the latest
     /// stable one, so the branch is followed quasi-statically.
     fn bisect(&mut self, h_hi: f64, hi: &Candidate) -> (Critical, Candidate, Vec<f64>) {
-        let last = self.state.rows.last().expect("a stable point").clone();
         let x_last = self.state.x.clone();
         let start = self.target(0.0);
         let mut lo = self.evaluate(&x_last, start, "symmetric");
@@ -284,7 +288,6 @@ impl<'o> Runner<'o> {
             Control::Force => (0.5 * (lo.force + f_hi), lo.z),
             _ => (lo.force, 0.5 * (lo.z + z_hi)),
         };
-        let _ = last;
         let crit = Critical {
             force,
             z,
