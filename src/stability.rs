@@ -118,6 +118,12 @@ pub fn analyze(p: &Problem, x: &[f64]) -> Result<Stability, String> {
 
 /// As [`analyze`]; without `all`, `lambda_min_all` is not computed (NaN), which halves the work.
 pub fn analyze_with(p: &Problem, x: &[f64], all: bool) -> Result<Stability, String> {
+    analyze_factored(p, x, all).map(|(s, _)| s)
+}
+
+/// As [`analyze_with`], also returning the Cholesky factor of `H + shift I`
+/// it used (the exact Hessian when `shift` is 0), for tangent predictors.
+pub fn analyze_factored(p: &Problem, x: &[f64], all: bool) -> Result<(Stability, Cholesky), String> {
     if !p.free.iter().any(|&f| f) {
         return Err("no free coordinates".into());
     }
@@ -155,5 +161,6 @@ pub fn analyze_with(p: &Problem, x: &[f64], all: bool) -> Result<Stability, Stri
     };
     let theta_all = if all { lanczos_max(n, steps, &op, &proj_free).0 } else { f64::NAN };
     let (theta, mode, k) = lanczos_max(n, steps, &op, &proj_rot);
-    Ok(Stability { lambda_min: 1.0 / theta - shift, lambda_min_all: 1.0 / theta_all - shift, lambda_rotation, shift, steps: k, mode })
+    let stability = Stability { lambda_min: 1.0 / theta - shift, lambda_min_all: 1.0 / theta_all - shift, lambda_rotation, shift, steps: k, mode };
+    Ok((stability, chol.into_inner()))
 }

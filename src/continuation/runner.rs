@@ -13,7 +13,7 @@ use crate::minimize::Report;
 use crate::model::{Energies, Model};
 use crate::rng::SplitMix64;
 use crate::scene::{Control, RunSpec, Scene};
-use crate::stability::{analyze_with, Stability};
+use crate::stability::{analyze_factored, Stability};
 use serde::{Deserialize, Serialize};
 
 /// Everything needed to continue a run (written to `checkpoint.json`).
@@ -24,6 +24,10 @@ pub struct RunState {
     /// The last accepted equilibrium and the one before (for the secant predictor).
     pub x: Vec<f64>,
     pub x_prev: Option<Vec<f64>>,
+    /// The branch's tangent at `x` (dx per unit of the control), when the
+    /// Hessian there was positive definite: the predictor of the next step.
+    #[serde(default)]
+    pub tangent: Option<Vec<f64>>,
     /// The next step's size.
     pub h: f64,
     /// Arclength control: the unit of F that makes it comparable to z.
@@ -75,6 +79,10 @@ pub struct Candidate {
     pub stability: Option<Stability>,
     pub spectrum: Spectrum,
     pub branch: String,
+    /// See [`RunState::tangent`].
+    pub tangent: Option<Vec<f64>>,
+    /// Largest per-vertex distance from the step's start to the equilibrium.
+    pub moved: f64,
 }
 
 impl Candidate {
@@ -116,6 +124,7 @@ impl<'o> Runner<'o> {
             scene,
             x: model.mesh.positions.clone(),
             x_prev: None,
+            tangent: None,
             h: spec.step,
             f_scale: spec.force_scale,
             asym_ref: 0.0,
@@ -133,18 +142,31 @@ impl<'o> Runner<'o> {
     fn evaluate(&mut self, start: &[f64], target: Target, branch: &str) -> Candidate {
         let s = solve(&mut self.model, &self.settings, start, target);
         let energies = self.model.energies(&s.x, None);
+        let mut tangent = None;
         let stability = if self.spec.stability && s.report.status == crate::minimize::Termination::Converged {
             let p = problem(&self.model, &self.settings, &target);
-            analyze_with(&p, &s.x, false).map_err(|e| self.out.log(&format!("second-order check failed: {e}"))).ok()
+            match analyze_factored(&p, &s.x, false) {
+                Ok((st, mut chol)) => {
+                    if st.shift == 0.0 {
+                        tangent = super::solve::tangent(&self.model, &p, &mut chol, &s.x, &target);
+                    }
+                    Some(st)
+                }
+                Err(e) => {
+                    self.out.log(&format!("second-order check failed: {e}"));
+                    None
+                }
+            }
         } else {
             None
         };
         let spectrum = self.rings.spectrum(&s.x);
-        Candidate { x: s.x, force: s.force, z: s.z, report: s.report, energies, stability, spectrum, branch: branch.into() }
+        let moved = max_step(&s.x.iter().zip(start).map(|(a, b)| a - b).collect::<Vec<f64>>());
+        Candidate { x: s.x, force: s.force, z: s.z, report: s.report, energies, stability, spectrum, branch: branch.into(), tangent, moved }
     }
 
     /// The target of a step of size `h` from the last accepted point.
-    fn target(&self, h: f64) -> Target {
+    pub fn target(&self, h: f64) -> Target {
         let last = self.state.rows.last().expect("a first point");
         match self.spec.control {
             Control::Force => Target::Force(last.force + h),
@@ -165,30 +187,67 @@ impl<'o> Runner<'o> {
     }
 
     /// The start of a step: the last equilibrium, extrapolated along the
-    /// secant under displacement and arclength control.
-    fn predictor(&self, h: f64) -> Vec<f64> {
+    /// branch's tangent where the Hessian was definite (force and
+    /// displacement control), otherwise along the secant under displacement
+    /// and arclength control; see [`Runner::guard`] for how far.
+    pub fn predictor(&self, h: f64) -> Vec<f64> {
         let x = &self.state.x;
-        match (&self.state.x_prev, self.spec.control) {
-            (Some(xp), Control::Displacement | Control::Arclength) if self.state.rows.len() >= 2 => {
-                let n = self.state.rows.len();
+        let n = self.state.rows.len();
+        let delta: Option<Vec<f64>> = match (&self.state.tangent, &self.state.x_prev, self.spec.control) {
+            (Some(t), _, Control::Force | Control::Displacement) => Some(t.iter().map(|v| h * v).collect()),
+            (None, Some(xp), Control::Displacement | Control::Arclength) if n >= 2 => {
                 let (a, b) = (&self.state.rows[n - 1], &self.state.rows[n - 2]);
                 let prev_h = match self.spec.control {
                     Control::Displacement => a.z - b.z,
                     _ => (a.z - b.z).hypot((a.force - b.force) / self.state.f_scale.unwrap_or(1.0)),
                 };
-                if prev_h > 0.0 {
-                    let r = h / prev_h;
-                    return x.iter().zip(xp).map(|(xi, pi)| xi + r * (xi - pi)).collect();
-                }
-                x.clone()
+                (prev_h > 0.0).then(|| x.iter().zip(xp).map(|(xi, pi)| h / prev_h * (xi - pi)).collect())
             }
             // the first z step: the secant from the undeformed start (z = 0)
-            (None, Control::Displacement | Control::Arclength) if self.state.rows.len() == 1 && self.state.rows[0].z > 0.0 => {
+            (None, None, Control::Displacement | Control::Arclength) if n == 1 && self.state.rows[0].z > 0.0 => {
                 let r = h / self.state.rows[0].z;
-                x.iter().zip(&self.model.mesh.positions).map(|(xi, pi)| xi + r * (xi - pi)).collect()
+                Some(x.iter().zip(&self.model.mesh.positions).map(|(xi, pi)| r * (xi - pi)).collect())
             }
-            _ => x.clone(),
+            _ => None,
+        };
+        match delta {
+            Some(d) => self.guard(x, d, h),
+            None => x.clone(),
         }
+    }
+
+    /// `x + r delta` with the largest `r <= 1` that keeps the extrapolation
+    /// safe: no vertex moves more than half a lattice spacing or twice the
+    /// step's tip motion (`max_dz` under force control; near a fold the
+    /// tangent grows without bound along the softening mode), and the
+    /// contact energy (self-avoidance and hole) does not jump (more than
+    /// doubling plus 100 WCA energies), which would mean layers were pushed
+    /// into or through each other, or through the ring: a minimizer started
+    /// there finds a tunnelled, unphysical state. Halved until safe, down to
+    /// no extrapolation.
+    fn guard(&self, x: &[f64], delta: Vec<f64>, h: f64) -> Vec<f64> {
+        let tip_motion = match self.spec.control {
+            Control::Force => self.spec.max_dz(self.d),
+            _ => h.abs(),
+        };
+        let cap = (0.5 * self.d).min(2.0 * tip_motion);
+        let len = max_step(&delta);
+        let mut r = if len > cap { cap / len } else { 1.0 };
+        let contact = |y: &[f64]| {
+            let e = self.model.energies(y, None);
+            e.self_avoid + e.hole
+        };
+        let sc = &self.state.scene;
+        let wca = sc.self_avoid.as_ref().map(|t| t.epsilon).into_iter().chain(sc.hole.as_ref().map(|t| t.epsilon)).fold(0.0, f64::max);
+        let allowed = 2.0 * contact(x) + 100.0 * wca;
+        for _ in 0..12 {
+            let y: Vec<f64> = x.iter().zip(&delta).map(|(a, b)| a + r * b).collect();
+            if contact(&y) <= allowed {
+                return y;
+            }
+            r *= 0.5;
+        }
+        x.to_vec()
     }
 
     fn asym_floor(&self) -> f64 {
@@ -404,6 +463,7 @@ impl<'o> Runner<'o> {
         events.extend(self.state.detector.observe(&self.state.rows, &self.thresholds, done.is_some()));
         let step = self.state.rows.len() - 1;
         let old = std::mem::replace(&mut self.state.x, c.x);
+        self.state.tangent = c.tangent;
         // a new branch has no secant yet
         self.state.x_prev = if branch_changed { None } else { Some(old) };
         if self.spec.control == Control::Arclength && self.state.f_scale.is_none() && step == 1 {
@@ -540,12 +600,18 @@ impl<'o> Runner<'o> {
             };
             let iterations = c.report.iterations;
             let dz = (c.z - last.z).abs();
+            // a jump: the sheet went far from the predicted shape (a snap to
+            // another branch); a shorter step would not have avoided it
+            let jumped = c.moved > 0.5 * self.d;
+            if jumped {
+                self.out.log(&format!("  jump: the equilibrium is {:.3} from the predicted shape ({iterations} iterations)", c.moved));
+            }
             // adapt: grow where the response is smooth and cheap, shrink where
             // it struggles (set before the checkpoint, which must hold it)
             let smooth = self.spec.control != Control::Force || dz < 0.5 * max_dz;
             self.state.h = if iterations <= 8 && smooth {
                 (1.5 * h).min(max_step)
-            } else if iterations > 25 {
+            } else if iterations > 25 && !jumped {
                 (0.5 * h).max(min_step)
             } else {
                 h

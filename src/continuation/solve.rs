@@ -145,3 +145,33 @@ pub fn descend_along(model: &mut Model, target: &Target, x: &[f64], v: &[f64], s
         (at(b), fb)
     }
 }
+
+/// The branch's tangent at the equilibrium `x`: `dx/dF` under force control,
+/// `dx/dz` under displacement control (the tip's z moves by -1), from the
+/// implicit function theorem on `g(x) = 0`, with `chol` the factor of the
+/// exact Hessian (held coordinates as identity) that the stability check
+/// computed. `None` under arclength control (whose predictor is the secant).
+pub fn tangent(model: &Model, p: &Problem, chol: &mut crate::sparse_cholesky::Cholesky, x: &[f64], target: &Target) -> Option<Vec<f64>> {
+    let tz = 3 * model.tip() + 2;
+    let mut t = vec![0.0; x.len()];
+    match target {
+        // H dx = -dg/dF, and the load's gradient is F at the tip's z
+        Target::Force(_) => {
+            t[tz] = -1.0;
+            chol.solve(&mut t);
+            p.project(&mut t);
+        }
+        // H_ff dx_f = -H_fz dx_z with dx_z = -1
+        Target::Displacement(_) => {
+            let mut e = vec![0.0; x.len()];
+            e[tz] = 1.0;
+            model.hvp(x, &e, &mut t);
+            p.project(&mut t);
+            chol.solve(&mut t);
+            p.project(&mut t);
+            t[tz] = -1.0;
+        }
+        Target::Arclength { .. } => return None,
+    }
+    t.iter().all(|v| v.is_finite()).then_some(t)
+}

@@ -1,0 +1,81 @@
+//! Replays the next step of a run from its checkpoint with each given
+//! minimizer, printing every iteration (a tool for choosing the
+//! continuation's method):
+//! `cargo run --release --example replay_step -- DIR METHOD [METHOD ...] [--h H] [--predictor tangent|secant|none]`.
+use clap::ValueEnum;
+use dcone::continuation::output::{read_checkpoint, Output};
+use dcone::continuation::solve::{problem, tangent, Settings, Target};
+use dcone::continuation::Runner;
+use dcone::minimize::{minimize, Method};
+use std::path::PathBuf;
+
+fn main() -> anyhow::Result<()> {
+    let mut args: Vec<String> = std::env::args().skip(1).collect();
+    let h_arg = args.iter().position(|a| a == "--h").map(|i| {
+        let v: f64 = args[i + 1].parse().expect("--h takes a number");
+        args.drain(i..i + 2);
+        v
+    });
+    let predictor = args.iter().position(|a| a == "--predictor").map(|i| {
+        let v = args[i + 1].clone();
+        args.drain(i..i + 2);
+        v
+    });
+    anyhow::ensure!(args.len() >= 2, "usage: replay_step DIR METHOD [METHOD ...] [--h H]");
+    let dir = PathBuf::from(&args[0]);
+    let mut state = read_checkpoint(&dir.join("checkpoint.json"))?;
+    let scene = state.scene.clone();
+    let tmp = std::env::temp_dir().join(format!("replay_step_{}", std::process::id()));
+    let mut out = Output::new(&tmp, false, false)?;
+    for name in &args[1..] {
+        let method = Method::from_str(name, true).map_err(|e| anyhow::anyhow!("{e}"))?;
+        let model = dcone::scene::build::build_model(&scene);
+        let mut settings = Settings::from_scene(&scene, &model);
+        settings.method = method;
+        match predictor.as_deref() {
+            Some("secant") => state.tangent = None,
+            Some("none") => {
+                state.tangent = None;
+                state.x_prev = None;
+            }
+            Some("tangent") if state.tangent.is_none() => {
+                let mut model = dcone::scene::build::build_model(&scene);
+                let target = Target::Displacement(state.rows.last().expect("a row").z);
+                let tz = 3 * model.tip() + 2;
+                model.set_force(0.0);
+                model.refresh(&state.x);
+                let _ = tz;
+                let p = problem(&model, &settings, &target);
+                let t0 = std::time::Instant::now();
+                let (st, mut chol) = dcone::stability::analyze_factored(&p, &state.x, false).map_err(|e| anyhow::anyhow!(e))?;
+                let t1 = t0.elapsed().as_secs_f64();
+                state.tangent = tangent(&model, &p, &mut chol, &state.x, &target);
+                println!("stability {:.2} s (lambda_min {:.4e}, shift {:e}, {} Lanczos steps), tangent {:.2} s", t1, st.lambda_min, st.shift, st.steps, t0.elapsed().as_secs_f64() - t1);
+            }
+            _ => {}
+        }
+        let runner = Runner::new(scene.clone(), model, settings, Some(state.clone()), &mut out);
+        let h = h_arg.unwrap_or(state.h);
+        let target = runner.target(h);
+        let start = runner.predictor(h);
+        let Runner { mut model, settings, .. } = runner;
+        // the same set-up as solve::solve, with a printing observer
+        let tz = 3 * model.tip() + 2;
+        let mut x = start;
+        if let Target::Displacement(z) = target {
+            x[tz] = settings.z_tip0 - z;
+            model.set_force(0.0);
+        } else if let Target::Force(f) = target {
+            model.set_force(f);
+        }
+        model.refresh(&x);
+        let p = problem(&model, &settings, &target);
+        let mut m = settings.method.build();
+        let (_, rep) = minimize(&p, m.as_mut(), x, &settings.params, &mut |pr| {
+            println!("{name:>12} it {:4} t {:8.2} s  evals {:5}  E {:.12e}  max_force {:.3e}", pr.iteration, pr.seconds, pr.evaluations, pr.energy, pr.max_force);
+        });
+        println!("{name}: {} after {} iterations, {} evaluations, {} factorizations, {:.1} s, E = {:.12e} ({})", rep.status.key(), rep.iterations, rep.evaluations, rep.factorizations, rep.seconds, rep.energy, rep.message);
+    }
+    let _ = std::fs::remove_dir_all(&tmp);
+    Ok(())
+}
