@@ -201,3 +201,48 @@ fn pulling_through_a_small_hole_reports_the_first_contact() {
     assert!(back.rows[0].lambda_min.is_nan());
     assert!(dir.join(format!("snapshots/step_{k:06}.vtk")).exists(), "a snapshot at the event");
 }
+
+/// The tangent predictor against central differences of two neighbouring
+/// equilibria of the quickstart sheet, under force and displacement control.
+#[test]
+fn branch_tangent_matches_central_differences_of_equilibria() {
+    // free rotation (indefinite along it: the CG path) and pinned (direct solve)
+    let text = std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("problems/quickstart.toml")).unwrap();
+    let pinned = text.replace("[load]\n", "[load]\npin_rotation = true\n");
+    assert_ne!(pinned, text);
+    for (case, t) in [("free rotation", text.as_str()), ("pinned rotation", pinned.as_str())] {
+        tangent_against_differences(case, &Scene::from_toml(t).unwrap());
+    }
+}
+
+fn tangent_against_differences(case: &str, scene: &Scene) {
+    use dcone::continuation::solve::{problem, tangent};
+    let scene = scene.clone();
+    let mut model = build_model(&scene);
+    let mut settings = Settings::from_scene(&scene, &model);
+    // equilibria well below the differences' size (their error is ftol / lambda_min)
+    settings.params.ftol = 1e-8;
+    let x0 = model.mesh.positions.clone();
+    let base = solve(&mut model, &settings, &x0, Target::Force(1000.0));
+    assert_eq!(base.report.status.key(), "converged");
+    for (name, at, dh) in [("force", Target::Force(1000.0), 20.0), ("displacement", Target::Displacement(base.z), 2e-3)] {
+        let shifted = |h: f64| match at {
+            Target::Force(f) => Target::Force(f + h),
+            Target::Displacement(z) => Target::Displacement(z + h),
+            _ => unreachable!(),
+        };
+        let eq = solve(&mut model, &settings, &base.x, at);
+        let p = problem(&model, &settings, &at);
+        let (st, mut chol) = dcone::stability::analyze_factored(&p, &eq.x, false).unwrap();
+        eprintln!("{case}, {name}: stability shift {:e}, lambda_min {:e}, lambda_rotation {:e}", st.shift, st.lambda_min, st.lambda_rotation);
+        let t = tangent(&model, &p, &mut chol, st.shift, &eq.x, &at).expect("a tangent");
+        drop(p);
+        let plus = solve(&mut model, &settings, &eq.x, shifted(dh));
+        let minus = solve(&mut model, &settings, &eq.x, shifted(-dh));
+        let fd: Vec<f64> = plus.x.iter().zip(&minus.x).map(|(a, b)| (a - b) / (2.0 * dh)).collect();
+        let err = fd.iter().zip(&t).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        let scale = fd.iter().map(|v| v.abs()).fold(0.0, f64::max);
+        eprintln!("{case}, {name}: |tangent - central difference| = {err:.3e} of {scale:.3e}");
+        assert!(err < 1e-4 * scale, "{case}, {name}: tangent off by {err:e} (scale {scale:e})");
+    }
+}

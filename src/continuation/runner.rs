@@ -147,9 +147,7 @@ impl<'o> Runner<'o> {
             let p = problem(&self.model, &self.settings, &target);
             match analyze_factored(&p, &s.x, false) {
                 Ok((st, mut chol)) => {
-                    if st.shift == 0.0 {
-                        tangent = super::solve::tangent(&self.model, &p, &mut chol, &s.x, &target);
-                    }
+                    tangent = super::solve::tangent(&self.model, &p, &mut chol, st.shift, &s.x, &target);
                     Some(st)
                 }
                 Err(e) => {

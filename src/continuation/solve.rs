@@ -148,30 +148,82 @@ pub fn descend_along(model: &mut Model, target: &Target, x: &[f64], v: &[f64], s
 
 /// The branch's tangent at the equilibrium `x`: `dx/dF` under force control,
 /// `dx/dz` under displacement control (the tip's z moves by -1), from the
-/// implicit function theorem on `g(x) = 0`, with `chol` the factor of the
-/// exact Hessian (held coordinates as identity) that the stability check
-/// computed. `None` under arclength control (whose predictor is the secant).
-pub fn tangent(model: &Model, p: &Problem, chol: &mut crate::sparse_cholesky::Cholesky, x: &[f64], target: &Target) -> Option<Vec<f64>> {
+/// implicit function theorem on `g(x) = 0`, `H t = b`. `chol` is the factor
+/// of `H + shift I` (held coordinates as identity) that the stability check
+/// computed: with `shift = 0` it solves the system directly; with a shift
+/// (the Hessian is indefinite only along the near-symmetry of rotation about
+/// z, as on the quickstart branch) it preconditions conjugate gradients on
+/// the complement of that rotation. `None` under arclength control (whose
+/// predictor is the secant), or when CG meets negative curvature or does not
+/// converge.
+pub fn tangent(model: &Model, p: &Problem, chol: &mut crate::sparse_cholesky::Cholesky, shift: f64, x: &[f64], target: &Target) -> Option<Vec<f64>> {
+    use crate::minimize::problem::{dot, norm};
     let tz = 3 * model.tip() + 2;
-    let mut t = vec![0.0; x.len()];
+    let n = x.len();
+    let mut b = vec![0.0; n];
     match target {
         // H dx = -dg/dF, and the load's gradient is F at the tip's z
-        Target::Force(_) => {
-            t[tz] = -1.0;
-            chol.solve(&mut t);
-            p.project(&mut t);
-        }
+        Target::Force(_) => b[tz] = -1.0,
         // H_ff dx_f = -H_fz dx_z with dx_z = -1
         Target::Displacement(_) => {
-            let mut e = vec![0.0; x.len()];
+            let mut e = vec![0.0; n];
             e[tz] = 1.0;
-            model.hvp(x, &e, &mut t);
-            p.project(&mut t);
-            chol.solve(&mut t);
-            p.project(&mut t);
-            t[tz] = -1.0;
+            model.hvp(x, &e, &mut b);
         }
         Target::Arclength { .. } => return None,
+    }
+    p.project(&mut b);
+    let rotation = (shift > 0.0).then(|| crate::stability::rotation_mode(p, x));
+    let project = |v: &mut [f64]| {
+        p.project(v);
+        if let Some(r) = &rotation {
+            let c = dot(v, r);
+            v.iter_mut().zip(r).for_each(|(vi, ri)| *vi -= c * ri);
+        }
+    };
+    let precondition = |chol: &mut crate::sparse_cholesky::Cholesky, v: &[f64]| {
+        let mut z = v.to_vec();
+        chol.solve(&mut z);
+        project(&mut z);
+        z
+    };
+    project(&mut b);
+    let b_norm = norm(&b);
+    let mut t = vec![0.0; n];
+    if b_norm > 0.0 {
+        // preconditioned CG from t = 0 (one iteration when the factor is exact)
+        let mut r = b.clone();
+        let mut z = precondition(chol, &r);
+        let mut d = z.clone();
+        let mut rz = dot(&r, &z);
+        let mut hd = vec![0.0; n];
+        let mut converged = false;
+        for _ in 0..100 {
+            p.hvp(x, &d, &mut hd);
+            project(&mut hd);
+            let curvature = dot(&d, &hd);
+            if !(curvature > 0.0) {
+                return None;
+            }
+            let alpha = rz / curvature;
+            t.iter_mut().zip(&d).for_each(|(ti, di)| *ti += alpha * di);
+            r.iter_mut().zip(&hd).for_each(|(ri, hi)| *ri -= alpha * hi);
+            if norm(&r) <= 1e-10 * b_norm {
+                converged = true;
+                break;
+            }
+            z = precondition(chol, &r);
+            let rz_new = dot(&r, &z);
+            let beta = rz_new / rz;
+            rz = rz_new;
+            d.iter_mut().zip(&z).for_each(|(di, zi)| *di = zi + beta * *di);
+        }
+        if !converged {
+            return None;
+        }
+    }
+    if let Target::Displacement(_) = target {
+        t[tz] = -1.0;
     }
     t.iter().all(|v| v.is_finite()).then_some(t)
 }
