@@ -71,8 +71,11 @@ fn main() -> anyhow::Result<()> {
         model.refresh(&x);
         let p = problem(&model, &settings, &target);
         let mut m = settings.method.build();
+        let mut last_x = x.clone();
         let (_, rep) = minimize(&p, m.as_mut(), x, &settings.params, &mut |pr| {
-            println!("{name:>12} it {:4} t {:8.2} s  evals {:5}  E {:.12e}  max_force {:.3e}", pr.iteration, pr.seconds, pr.evaluations, pr.energy, pr.max_force);
+            let moved = dcone::minimize::problem::max_step(&pr.x.iter().zip(&last_x).map(|(a, b)| a - b).collect::<Vec<f64>>());
+            last_x = pr.x.to_vec();
+            println!("{name:>12} it {:4} t {:8.2} s  evals {:5}  E {:.12e}  max_force {:.3e}  step {moved:.3}", pr.iteration, pr.seconds, pr.evaluations, pr.energy, pr.max_force);
         });
         println!("{name}: {} after {} iterations, {} evaluations, {} factorizations, {:.1} s, E = {:.12e} ({})", rep.status.key(), rep.iterations, rep.evaluations, rep.factorizations, rep.seconds, rep.energy, rep.message);
     }

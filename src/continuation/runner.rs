@@ -215,22 +215,23 @@ impl<'o> Runner<'o> {
     }
 
     /// `x + r delta` with the largest `r <= 1` that keeps the extrapolation
-    /// safe: no vertex moves more than half a lattice spacing or twice the
-    /// step's tip motion (`max_dz` under force control; near a fold the
-    /// tangent grows without bound along the softening mode), and the
-    /// contact energy (self-avoidance and hole) does not jump (more than
-    /// doubling plus 100 WCA energies), which would mean layers were pushed
-    /// into or through each other, or through the ring: a minimizer started
-    /// there finds a tunnelled, unphysical state. Halved until safe, down to
-    /// no extrapolation.
+    /// safe: no vertex moves more than eight times the step's tip motion
+    /// (`max_dz` under force control; near a fold the tangent grows without
+    /// bound along the softening mode), and at every sample of the path,
+    /// taken every d/2 of the largest vertex motion, the contact energy
+    /// (self-avoidance and hole) does not jump (more than doubling plus 100
+    /// WCA energies), which would mean layers pushed into or through each
+    /// other, or through the ring: a minimizer started there finds a
+    /// tunnelled, unphysical state. The extrapolation ends before the first
+    /// sample that fails.
     fn guard(&self, x: &[f64], delta: Vec<f64>, h: f64) -> Vec<f64> {
         let tip_motion = match self.spec.control {
             Control::Force => self.spec.max_dz(self.d),
             _ => h.abs(),
         };
-        let cap = (0.5 * self.d).min(2.0 * tip_motion);
+        let cap = 8.0 * tip_motion;
         let len = max_step(&delta);
-        let mut r = if len > cap { cap / len } else { 1.0 };
+        let r_max = if len > cap { cap / len } else { 1.0 };
         let contact = |y: &[f64]| {
             let e = self.model.energies(y, None);
             e.self_avoid + e.hole
@@ -238,14 +239,17 @@ impl<'o> Runner<'o> {
         let sc = &self.state.scene;
         let wca = sc.self_avoid.as_ref().map(|t| t.epsilon).into_iter().chain(sc.hole.as_ref().map(|t| t.epsilon)).fold(0.0, f64::max);
         let allowed = 2.0 * contact(x) + 100.0 * wca;
-        for _ in 0..12 {
-            let y: Vec<f64> = x.iter().zip(&delta).map(|(a, b)| a + r * b).collect();
-            if contact(&y) <= allowed {
-                return y;
+        let samples = ((r_max * len) / (0.5 * self.d)).ceil().max(1.0) as usize;
+        let at = |r: f64| -> Vec<f64> { x.iter().zip(&delta).map(|(a, b)| a + r * b).collect() };
+        let mut r_ok = 0.0;
+        for k in 1..=samples {
+            let r = r_max * k as f64 / samples as f64;
+            if contact(&at(r)) > allowed {
+                break;
             }
-            r *= 0.5;
+            r_ok = r;
         }
-        x.to_vec()
+        at(r_ok)
     }
 
     fn asym_floor(&self) -> f64 {

@@ -40,12 +40,33 @@ pub fn diagonal_scale(h: &faer::sparse::SparseColMat<usize, f64>) -> f64 {
 /// Backtracking along the descent direction `d` (capped to `max_disp` per
 /// vertex): Armijo on the energy, or, once the decrease is below round-off,
 /// a smaller force. Updates `s` and returns the step length on success.
-pub(crate) fn backtrack(p: &Problem, s: &mut State, mut d: Vec<f64>, max_disp: f64) -> Option<f64> {
+///
+/// When the cap shortened `d` and the capped step was taken whole, the step
+/// goes on along `d` in further increments of the cap, up to the uncapped
+/// Newton step, as long as the energy keeps falling (energies only, one
+/// gradient at the end): a sheet sliding or swinging tens of sigma then
+/// moves several cap lengths per factorization instead of one. The path is
+/// sampled every `max_disp`, so a layer pushed into another (or through the
+/// ring) shows as a rise in energy at a sample and stops it, as the cap
+/// alone would.
+///
+/// A direction of negative curvature (`negative`: `d.H.d < 0`, where the
+/// quadratic model falls without bound) is first stretched to the cap and
+/// then extended the same way as far as [`MAX_EXTENSION`] caps: near a
+/// saddle the shifted Newton step is tiny (the force is), while the energy
+/// falls fastest along it.
+pub(crate) fn backtrack(p: &Problem, s: &mut State, mut d: Vec<f64>, max_disp: f64, negative: bool) -> Option<f64> {
     if !(dot(&d, &s.g) < 0.0) {
         d = s.g.iter().map(|v| -v).collect();
     }
     let cap = max_step(&d);
-    if cap > max_disp {
+    // how many cap lengths the uncapped step holds
+    let mut reach = 1.0;
+    if negative && cap > 0.0 {
+        reach = MAX_EXTENSION;
+        d.iter_mut().for_each(|v| *v *= max_disp / cap);
+    } else if cap > max_disp {
+        reach = cap / max_disp;
         d.iter_mut().for_each(|v| *v *= max_disp / cap);
     }
     let gd = dot(&d, &s.g);
@@ -57,6 +78,18 @@ pub(crate) fn backtrack(p: &Problem, s: &mut State, mut d: Vec<f64>, max_disp: f
         let en = p.energy_gradient(&xn, &mut gn);
         let round_off = (alpha * gd).abs() < 1e-11 * s.e.abs().max(1.0);
         if en.is_finite() && (en <= s.e + 1e-4 * alpha * gd || (round_off && norm(&gn) < gnorm)) {
+            if alpha == 1.0 && reach > 1.0 && !round_off {
+                let (t, et) = extend(p, &s.x, &d, en, reach);
+                if t > 1.0 {
+                    let xt = axpy(&s.x, t, &d);
+                    let e2 = p.energy_gradient(&xt, &mut gn);
+                    debug_assert!((e2 - et).abs() <= 1e-9 * et.abs().max(1.0));
+                    s.x = xt;
+                    s.e = e2;
+                    s.g = gn;
+                    return Some(t);
+                }
+            }
             s.x = xn;
             s.e = en;
             s.g = gn;
@@ -65,6 +98,27 @@ pub(crate) fn backtrack(p: &Problem, s: &mut State, mut d: Vec<f64>, max_disp: f
         alpha *= 0.5;
     }
     None
+}
+
+/// The farthest of the samples `x + k d`, `k = 2, 3, ... <= reach`, up to
+/// which the energy falls at every sample (`e1` at `k = 1`), at most
+/// [`MAX_EXTENSION`]: the multiple `k` and its energy (`1` when the first
+/// extension already rises).
+/// The most cap lengths one extended step may take.
+pub const MAX_EXTENSION: f64 = 32.0;
+
+fn extend(p: &Problem, x: &[f64], d: &[f64], e1: f64, reach: f64) -> (f64, f64) {
+    let (mut best, mut e_best) = (1.0, e1);
+    let mut k = 2.0;
+    while k <= reach.floor().min(MAX_EXTENSION) {
+        let e = p.energy(&axpy(x, k, d));
+        if !(e < e_best) {
+            break;
+        }
+        (best, e_best) = (k, e);
+        k += 1.0;
+    }
+    (best, e_best)
 }
 
 /// Newton-type methods converge quadratically until the force reaches the
@@ -138,10 +192,22 @@ impl Minimizer for Newton {
         let mut d: Vec<f64> = s.g.iter().map(|v| -v).collect();
         self.cholesky.solve(&mut d);
         p.project(&mut d);
-        if let Some(alpha) = backtrack(p, s, d, self.max_displacement) {
+        // shifted (the Hessian is indefinite): is the step a direction of
+        // negative curvature? (one Hessian-vector product)
+        let negative = mu > 0.0 && {
+            let mut hd = vec![0.0; d.len()];
+            p.hvp(&s.x, &d, &mut hd);
+            dot(&d, &hd) < 0.0
+        };
+        let trace = std::env::var_os("DCONE_TRACE_NEWTON").is_some();
+        let dlen = max_step(&d);
+        if let Some(alpha) = backtrack(p, s, d, self.max_displacement, negative) {
+            if trace {
+                eprintln!("newton: mu {mu:.3e} (mu_min {mu_min:.1e}) |d| {dlen:.3e} alpha {alpha} negative {negative}");
+            }
             // two full steps in a row: try a smaller shift next time
             // (each failed try costs a factorization)
-            self.full_steps = if alpha == 1.0 { self.full_steps + 1 } else { 0 };
+            self.full_steps = if alpha >= 1.0 { self.full_steps + 1 } else { 0 };
             self.mu = mu;
             if self.full_steps >= 2 {
                 self.mu = if mu / 16.0 < mu_min { 0.0 } else { mu / 16.0 };

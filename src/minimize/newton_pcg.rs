@@ -104,7 +104,7 @@ impl Minimizer for NewtonPcg {
             }
         }
         self.last_inner = inner;
-        if backtrack(p, s, d, self.max_displacement).is_some() {
+        if backtrack(p, s, d, self.max_displacement, false).is_some() {
             self.failures = 0;
             return Step::Continue;
         }
