@@ -602,18 +602,14 @@ impl<'o> Runner<'o> {
             };
             let iterations = c.report.iterations;
             let dz = (c.z - last.z).abs();
-            // a jump: the sheet went far from the predicted shape and, under
-            // displacement control, the force fell (a snap to another
-            // branch): a shorter step would not have avoided it. Far from
-            // the prediction without a fall is a curved branch, where
-            // shorter steps pay (measured at R = 100: 0.63 sigma steps took
-            // 13 to 16 Newton iterations, 0.95 sigma steps 26 to 156)
-            let fell = self.spec.control == Control::Force || c.force < 0.9 * last.force;
-            let jumped = c.moved > 0.5 * self.d && fell;
+            // far from the predicted shape: a snap to another branch, or a
+            // strongly curved one; shorter steps would not pay (measured at
+            // R = 100, z = 7 to 21 sigma: halving after such steps took the
+            // run to z = 12.4 in 1313 s, keeping them to z = 21.0 in 1465 s,
+            // because every step also pays the second-order check)
+            let jumped = c.moved > 0.5 * self.d;
             if jumped {
                 self.out.log(&format!("  jump: the equilibrium is {:.3} from the predicted shape ({iterations} iterations)", c.moved));
-            } else if c.moved > 0.5 * self.d {
-                self.out.log(&format!("  curved: the equilibrium is {:.3} from the predicted shape ({iterations} iterations)", c.moved));
             }
             // adapt: grow where the response is smooth and cheap, shrink where
             // it struggles (set before the checkpoint, which must hold it)
