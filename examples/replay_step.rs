@@ -4,9 +4,10 @@
 //! `cargo run --release --example replay_step -- DIR METHOD [METHOD ...] [--h H] [--predictor tangent|secant|none]`.
 use clap::ValueEnum;
 use dcone::continuation::output::{read_checkpoint, Output};
-use dcone::continuation::solve::{problem, tangent, Settings, Target};
+use dcone::continuation::solve::{problem, solve_observed, tangent, Settings, Target};
 use dcone::continuation::Runner;
-use dcone::minimize::{minimize, Method};
+use dcone::minimize::Method;
+use dcone::scene::Control;
 use std::path::PathBuf;
 
 fn main() -> anyhow::Result<()> {
@@ -21,7 +22,7 @@ fn main() -> anyhow::Result<()> {
         args.drain(i..i + 2);
         v
     });
-    anyhow::ensure!(args.len() >= 2, "usage: replay_step DIR METHOD [METHOD ...] [--h H]");
+    anyhow::ensure!(args.len() >= 2, "usage: replay_step DIR METHOD [METHOD ...] [--h H] [--predictor tangent|secant|none]");
     let dir = PathBuf::from(&args[0]);
     let mut state = read_checkpoint(&dir.join("checkpoint.json"))?;
     let scene = state.scene.clone();
@@ -40,16 +41,18 @@ fn main() -> anyhow::Result<()> {
             }
             Some("tangent") if state.tangent.is_none() => {
                 let mut model = dcone::scene::build::build_model(&scene);
-                let target = Target::Displacement(state.rows.last().expect("a row").z);
-                let tz = 3 * model.tip() + 2;
-                model.set_force(0.0);
+                let last = state.rows.last().expect("a row");
+                let target = match scene.run.control {
+                    Control::Force => Target::Force(last.force),
+                    _ => Target::Displacement(last.z),
+                };
+                model.set_force(if let Target::Force(f) = target { f } else { 0.0 });
                 model.refresh(&state.x);
-                let _ = tz;
                 let p = problem(&model, &settings, &target);
                 let t0 = std::time::Instant::now();
                 let (st, mut chol) = dcone::stability::analyze_factored(&p, &state.x, false).map_err(|e| anyhow::anyhow!(e))?;
                 let t1 = t0.elapsed().as_secs_f64();
-                state.tangent = tangent(&model, &p, &mut chol, st.shift, &state.x, &target);
+                state.tangent = tangent(&p, &mut chol, st.shift, &state.x, &target);
                 println!("stability {:.2} s (lambda_min {:.4e}, shift {:e}, {} Lanczos steps), tangent {:.2} s", t1, st.lambda_min, st.shift, st.steps, t0.elapsed().as_secs_f64() - t1);
             }
             _ => {}
@@ -59,24 +62,13 @@ fn main() -> anyhow::Result<()> {
         let target = runner.target(h);
         let start = runner.predictor(h);
         let Runner { mut model, settings, .. } = runner;
-        // the same set-up as solve::solve, with a printing observer
-        let tz = 3 * model.tip() + 2;
-        let mut x = start;
-        if let Target::Displacement(z) = target {
-            x[tz] = settings.z_tip0 - z;
-            model.set_force(0.0);
-        } else if let Target::Force(f) = target {
-            model.set_force(f);
-        }
-        model.refresh(&x);
-        let p = problem(&model, &settings, &target);
-        let mut m = settings.method.build();
-        let mut last_x = x.clone();
-        let (_, rep) = minimize(&p, m.as_mut(), x, &settings.params, &mut |pr| {
+        let mut last_x = start.clone();
+        let solved = solve_observed(&mut model, &settings, &start, target, &mut |pr| {
             let moved = dcone::minimize::problem::max_step(&pr.x.iter().zip(&last_x).map(|(a, b)| a - b).collect::<Vec<f64>>());
             last_x = pr.x.to_vec();
             println!("{name:>12} it {:4} t {:8.2} s  evals {:5}  E {:.12e}  max_force {:.3e}  step {moved:.3}", pr.iteration, pr.seconds, pr.evaluations, pr.energy, pr.max_force);
         });
+        let rep = solved.report;
         println!("{name}: {} after {} iterations, {} evaluations, {} factorizations, {:.1} s, E = {:.12e} ({})", rep.status.key(), rep.iterations, rep.evaluations, rep.factorizations, rep.seconds, rep.energy, rep.message);
     }
     let _ = std::fs::remove_dir_all(&tmp);

@@ -93,13 +93,13 @@ fn truss_past_its_limit_point_under_displacement_and_arclength_control() {
     }
 }
 
-fn quickstart() -> Scene {
-    Scene::from_file(&PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("problems/quickstart.toml")).unwrap()
+fn quickstart_text() -> String {
+    std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("problems/quickstart.toml")).unwrap()
 }
 
 /// The quickstart scene with its [run] replaced by `run`.
 fn quickstart_with(run: &str) -> Scene {
-    let text = std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("problems/quickstart.toml")).unwrap();
+    let text = quickstart_text();
     let head = &text[..text.find("[run]").unwrap()];
     Scene::from_toml(&format!("{head}[run]\n{run}\n")).unwrap()
 }
@@ -207,7 +207,7 @@ fn pulling_through_a_small_hole_reports_the_first_contact() {
 #[test]
 fn branch_tangent_matches_central_differences_of_equilibria() {
     // free rotation (indefinite along it: the CG path) and pinned (direct solve)
-    let text = std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("problems/quickstart.toml")).unwrap();
+    let text = quickstart_text();
     let pinned = text.replace("[load]\n", "[load]\npin_rotation = true\n");
     assert_ne!(pinned, text);
     for (case, t) in [("free rotation", text.as_str()), ("pinned rotation", pinned.as_str())] {
@@ -235,7 +235,7 @@ fn tangent_against_differences(case: &str, scene: &Scene) {
         let p = problem(&model, &settings, &at);
         let (st, mut chol) = dcone::stability::analyze_factored(&p, &eq.x, false).unwrap();
         eprintln!("{case}, {name}: stability shift {:e}, lambda_min {:e}, lambda_rotation {:e}", st.shift, st.lambda_min, st.lambda_rotation);
-        let t = tangent(&model, &p, &mut chol, st.shift, &eq.x, &at).expect("a tangent");
+        let t = tangent(&p, &mut chol, st.shift, &eq.x, &at).expect("a tangent");
         drop(p);
         let plus = solve(&mut model, &settings, &eq.x, shifted(dh));
         let minus = solve(&mut model, &settings, &eq.x, shifted(-dh));

@@ -10,6 +10,7 @@ use super::output::Output;
 use super::solve::{descend_along, problem, solve, Settings, Target};
 use crate::minimize::problem::max_step;
 use crate::minimize::Report;
+use crate::energy::TermKind;
 use crate::model::{Energies, Model};
 use crate::rng::SplitMix64;
 use crate::scene::{Control, RunSpec, Scene};
@@ -24,8 +25,9 @@ pub struct RunState {
     /// The last accepted equilibrium and the one before (for the secant predictor).
     pub x: Vec<f64>,
     pub x_prev: Option<Vec<f64>>,
-    /// The branch's tangent at `x` (dx per unit of the control), when the
-    /// Hessian there was positive definite: the predictor of the next step.
+    /// The branch's tangent at `x` (dx per unit of the control), when it
+    /// could be computed there ([`super::solve::tangent`]): the predictor of
+    /// the next step.
     #[serde(default)]
     pub tangent: Option<Vec<f64>>,
     /// The next step's size.
@@ -147,7 +149,7 @@ impl<'o> Runner<'o> {
             let p = problem(&self.model, &self.settings, &target);
             match analyze_factored(&p, &s.x, false) {
                 Ok((st, mut chol)) => {
-                    tangent = super::solve::tangent(&self.model, &p, &mut chol, st.shift, &s.x, &target);
+                    tangent = super::solve::tangent(&p, &mut chol, st.shift, &s.x, &target);
                     Some(st)
                 }
                 Err(e) => {
@@ -232,9 +234,9 @@ impl<'o> Runner<'o> {
         let cap = 8.0 * tip_motion;
         let len = max_step(&delta);
         let r_max = if len > cap { cap / len } else { 1.0 };
-        let contact = |y: &[f64]| {
-            let e = self.model.energies(y, None);
-            e.self_avoid + e.hole
+        // the contact terms only (stretching and bending would double the cost)
+        let contact = |y: &[f64]| -> f64 {
+            self.model.terms.iter().filter(|t| matches!(t.kind(), TermKind::SelfAvoid | TermKind::Hole)).map(|t| t.energy(y)).sum()
         };
         let sc = &self.state.scene;
         let wca = sc.self_avoid.as_ref().map(|t| t.epsilon).into_iter().chain(sc.hole.as_ref().map(|t| t.epsilon)).fold(0.0, f64::max);

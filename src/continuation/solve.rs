@@ -4,7 +4,7 @@
 //! pseudo-arclength hyperplane in (z, F) (the bordered Newton corrector of
 //! [`super::arclength`]).
 use super::arclength;
-use crate::minimize::{minimize, Method, Params, Problem, Report, TipMode};
+use crate::minimize::{minimize, Method, Params, Problem, Progress, Report, TipMode};
 use crate::model::Model;
 
 /// What a step prescribes.
@@ -53,6 +53,12 @@ pub fn problem<'a>(model: &'a Model, s: &Settings, target: &Target) -> Problem<'
 }
 
 pub fn solve(model: &mut Model, s: &Settings, start: &[f64], target: Target) -> Solved {
+    solve_observed(model, s, start, target, &mut |_| {})
+}
+
+/// As [`solve`], with `observer` called after every iteration of the
+/// minimizer (not under arclength control, whose corrector has its own loop).
+pub fn solve_observed(model: &mut Model, s: &Settings, start: &[f64], target: Target, observer: &mut dyn FnMut(&Progress)) -> Solved {
     let tz = 3 * model.tip() + 2;
     let mut x = start.to_vec();
     match target {
@@ -72,7 +78,7 @@ pub fn solve(model: &mut Model, s: &Settings, start: &[f64], target: Target) -> 
         _ => {
             let p = problem(model, s, &target);
             let mut m = s.method.build();
-            minimize(&p, m.as_mut(), x, &s.params, &mut |_| {})
+            minimize(&p, m.as_mut(), x, &s.params, observer)
         }
     };
     let force = match target {
@@ -156,8 +162,9 @@ pub fn descend_along(model: &mut Model, target: &Target, x: &[f64], v: &[f64], s
 /// the complement of that rotation. `None` under arclength control (whose
 /// predictor is the secant), or when CG meets negative curvature or does not
 /// converge.
-pub fn tangent(model: &Model, p: &Problem, chol: &mut crate::sparse_cholesky::Cholesky, shift: f64, x: &[f64], target: &Target) -> Option<Vec<f64>> {
+pub fn tangent(p: &Problem, chol: &mut crate::sparse_cholesky::Cholesky, shift: f64, x: &[f64], target: &Target) -> Option<Vec<f64>> {
     use crate::minimize::problem::{dot, norm};
+    let model = p.model;
     let tz = 3 * model.tip() + 2;
     let n = x.len();
     let mut b = vec![0.0; n];
@@ -172,7 +179,6 @@ pub fn tangent(model: &Model, p: &Problem, chol: &mut crate::sparse_cholesky::Ch
         }
         Target::Arclength { .. } => return None,
     }
-    p.project(&mut b);
     let rotation = (shift > 0.0).then(|| crate::stability::rotation_mode(p, x));
     let project = |v: &mut [f64]| {
         p.project(v);

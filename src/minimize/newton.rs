@@ -100,13 +100,13 @@ pub(crate) fn backtrack(p: &Problem, s: &mut State, mut d: Vec<f64>, max_disp: f
     None
 }
 
+/// The most cap lengths one extended step may take.
+pub const MAX_EXTENSION: f64 = 32.0;
+
 /// The farthest of the samples `x + k d`, `k = 2, 3, ... <= reach`, up to
 /// which the energy falls at every sample (`e1` at `k = 1`), at most
 /// [`MAX_EXTENSION`]: the multiple `k` and its energy (`1` when the first
 /// extension already rises).
-/// The most cap lengths one extended step may take.
-pub const MAX_EXTENSION: f64 = 32.0;
-
 fn extend(p: &Problem, x: &[f64], d: &[f64], e1: f64, reach: f64) -> (f64, f64) {
     let (mut best, mut e_best) = (1.0, e1);
     let mut k = 2.0;
