@@ -1,5 +1,7 @@
-//! Re-derives the events of a run directory from its `curve.csv` with the
-//! current detectors (keeping the `dcone` events, which need the bisection):
+//! Re-derives the row events of a run directory (`first_contact`,
+//! `snap_through`, `force_drop`, `plateau`, `satellite_dcone`) from its
+//! `curve.csv` with the current detectors, keeping the located ones
+//! (`symmetry_breaking`, `dcone`, ...), which need the solver:
 //! `cargo run --release --example redetect_events -- SCENE DIR`.
 use dcone::continuation::curve::read_csv;
 use dcone::continuation::events::{Detector, Event, Thresholds};
@@ -13,16 +15,18 @@ fn main() -> anyhow::Result<()> {
     let dir = PathBuf::from(&args[2]);
     let rows = read_csv(&dir.join("curve.csv"))?;
     let old: Vec<Event> = serde_json::from_str(&std::fs::read_to_string(dir.join("events.json"))?)?;
-    let dcones: Vec<Event> = old.into_iter().filter(|e| e.kind == "dcone").collect();
+    const DETECTED: [&str; 5] = ["first_contact", "snap_through", "force_drop", "plateau", "satellite_dcone"];
+    let located: Vec<Event> = old.into_iter().filter(|e| !DETECTED.contains(&e.kind.as_str())).collect();
     let th = Thresholds::from_spec(&scene.run, scene.sheet.spacing);
     let mut d = Detector::default();
     let mut events = Vec::new();
     for k in 0..rows.len() {
-        let mut here: Vec<Event> = dcones.iter().filter(|e| e.step == k).cloned().collect();
-        if !here.is_empty() {
+        let mut here: Vec<Event> = located.iter().filter(|e| e.step == k).cloned().collect();
+        if here.iter().any(|e| e.kind == "dcone") {
             d.dcone_seen = true;
         }
-        here.extend(d.observe(&rows[..=k], &th, k + 1 == rows.len()));
+        // a row continues from the one before it (after a traced-back branch the runner knows better)
+        here.extend(d.observe(&rows[..=k], k.checked_sub(1), &th, k + 1 == rows.len()));
         events.extend(here);
     }
     std::fs::write(dir.join("events.json"), serde_json::to_string_pretty(&events)?)?;

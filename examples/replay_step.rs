@@ -60,7 +60,7 @@ fn main() -> anyhow::Result<()> {
         let runner = Runner::new(scene.clone(), model, settings, Some(state.clone()), &mut out);
         let h = h_arg.unwrap_or(state.h);
         let target = runner.target(h);
-        let start = runner.predictor(h);
+        let start = runner.predictor(&runner.here_anchor(), h);
         let Runner { mut model, settings, .. } = runner;
         let mut last_x = start.clone();
         let solved = solve_observed(&mut model, &settings, &start, target, &mut |pr| {

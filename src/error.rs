@@ -22,6 +22,9 @@ pub enum Error {
     /// Positions that are not finite numbers.
     #[error("non-finite coordinate {value} at vertex {vertex} (id {id}), component {component}")]
     NonFinite { vertex: usize, id: usize, component: char, value: f64 },
+    /// A configuration in which the sheet passes through itself or the ring.
+    #[error("the sheet passes through {what} ({context})")]
+    Intersection { what: String, context: String },
     /// An external program (LAMMPS) that failed.
     #[error("{program}: {message}")]
     External { program: String, message: String },

@@ -9,6 +9,7 @@
 //! (the [`energy`] terms over [`geometry`] kernels and the [`neighbor`]
 //! lists) -> commands and writers ([`io`]).
 pub mod commands;
+pub mod contact;
 pub mod continuation;
 pub mod csr;
 pub mod energy;

@@ -94,6 +94,34 @@ impl Model {
         }
     }
 
+    /// The largest fraction of the step `d` from `x` that keeps every guarded
+    /// contact pair (sheet-sheet, sheet-ring) from closing more than
+    /// [`crate::contact::FRACTION`] of its distance: 1 when the step is safe whole.
+    pub fn advance(&self, x: &[f64], d: &[f64]) -> f64 {
+        self.terms.iter().map(|t| t.advance(x, d, crate::contact::FRACTION)).fold(1.0, f64::min)
+    }
+
+    /// Err when the sheet at `x` passes through itself (two triangles that
+    /// share no vertex intersect) or through the ring, naming them by their
+    /// vertex ids; `context` says where (a step, a load).
+    pub fn check_intersections(&self, x: &[f64], context: &str) -> Result<()> {
+        use crate::contact::Intersection;
+        let ids = |t: [usize; 3]| t.map(|i| self.mesh.ids.get(i).copied().unwrap_or(i + 1));
+        // the ring as a closed polygon around the axis (a data file may list its points in any order)
+        let mut ring = self.ring.clone();
+        ring.sort_by(|a, b| a[1].atan2(a[0]).total_cmp(&b[1].atan2(b[0])));
+        match crate::contact::first_intersection(x, &self.mesh.topology.triangles, &ring) {
+            None => Ok(()),
+            Some(Intersection::Sheet { a, b }) => {
+                Err(Error::Intersection { what: format!("itself: triangles with vertex ids {:?} and {:?} intersect", ids(a), ids(b)), context: context.into() })
+            }
+            Some(Intersection::Ring { triangle, segment }) => Err(Error::Intersection {
+                what: format!("the ring: triangle with vertex ids {:?} meets the ring segment between ring points {} and {}", ids(triangle), segment[0], segment[1]),
+                context: context.into(),
+            }),
+        }
+    }
+
     pub fn energy(&self, x: &[f64]) -> f64 {
         self.terms.iter().map(|t| t.energy(x)).sum::<f64>() + self.load.energy(x)
     }

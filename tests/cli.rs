@@ -93,12 +93,12 @@ fn missing_files_and_bad_data_are_reported() {
     assert!(err.contains("does-not-exist.toml") && err.contains("No such file"), "{err}");
     let bad = tmp("bad.data");
     std::fs::write(&bad, "title\n\n2 atoms\n\nAtoms # molecular\n\n1 1 1 0.0 0.0 x\n2 1 1 1.0 0.0 0.0\n").unwrap();
-    let out = dcone(&["eval", "problems/quickstart.toml", "--lammps-data", bad.to_str().unwrap()]);
+    let out = dcone(&["eval", "problems/sixfold_r20.toml", "--lammps-data", bad.to_str().unwrap()]);
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success() && err.contains("line 7") && err.contains("not a number"), "{err}");
     let nan = tmp("nan.data");
     std::fs::write(&nan, "title\n\n2 atoms\n\nAtoms # molecular\n\n1 1 1 0.0 0.0 nan\n2 1 1 1.0 0.0 0.0\n").unwrap();
-    let out = dcone(&["eval", "problems/quickstart.toml", "--lammps-data", nan.to_str().unwrap()]);
+    let out = dcone(&["eval", "problems/sixfold_r20.toml", "--lammps-data", nan.to_str().unwrap()]);
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success() && err.contains("non-finite") && err.contains("id 1"), "{err}");
 }
@@ -118,7 +118,7 @@ fn every_shipped_scene_evaluates() {
 #[test]
 fn minimize_json_keys_outputs_and_restart_from_a_snapshot() {
     let dir = tmp("min-out");
-    let out = dcone(&["minimize", "problems/quickstart.toml", "--json", "--out", dir.to_str().unwrap()]);
+    let out = dcone(&["minimize", "problems/sixfold_r20.toml", "--json", "--out", dir.to_str().unwrap()]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let text = String::from_utf8(out.stdout).unwrap();
     assert_eq!(text.trim().lines().count(), 1, "exactly one JSON object");
@@ -134,20 +134,20 @@ fn minimize_json_keys_outputs_and_restart_from_a_snapshot() {
     }
     // a restart from the converged snapshot converges at once to the same energy
     let snap = dir.join("final.snapshot.json");
-    let out = dcone(&["minimize", "problems/quickstart.toml", "--json", "--from", snap.to_str().unwrap(), "--no-stability"]);
+    let out = dcone(&["minimize", "problems/sixfold_r20.toml", "--json", "--from", snap.to_str().unwrap(), "--no-stability"]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let w: serde_json::Value = serde_json::from_str(String::from_utf8(out.stdout).unwrap().trim()).unwrap();
     assert_eq!(w["iterations"], 0);
     assert_eq!(w["energy"], v["energy"]);
     // not converged: exit status 3 and a status that says why
-    let out = dcone(&["minimize", "problems/quickstart.toml", "--json", "--method", "fire", "--max-iterations", "5", "--no-stability"]);
+    let out = dcone(&["minimize", "problems/sixfold_r20.toml", "--json", "--method", "fire", "--max-iterations", "5", "--no-stability"]);
     assert_eq!(out.status.code(), Some(3));
     let w: serde_json::Value = serde_json::from_str(String::from_utf8(out.stdout).unwrap().trim()).unwrap();
     assert_eq!(w["status"], "max_iterations");
     // a snapshot of another sheet is refused with the sizes named
     let bad = tmp("other.snapshot.json");
     std::fs::write(&bad, r#"{"format":"dcone-snapshot-1","n_vertices":2,"force":0.0,"x":[0,0,0,1,0,0]}"#).unwrap();
-    let out = dcone(&["minimize", "problems/quickstart.toml", "--from", bad.to_str().unwrap()]);
+    let out = dcone(&["minimize", "problems/sixfold_r20.toml", "--from", bad.to_str().unwrap()]);
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success() && err.contains("--from n_vertices") && err.contains("1159"), "{err}");
 }

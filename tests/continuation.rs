@@ -1,8 +1,8 @@
 //! The continuation (`dcone run`) against things it must reproduce: the
 //! analytic limit point of a shallow two-bar truss built from the spring
 //! term, the agreement of force, displacement and arclength control on a
-//! stable branch, and the d-cone of the quickstart scene against plain force
-//! stepping from a perturbed start.
+//! stable branch, and the symmetry breaking of the six-fold-symmetric sheet
+//! against plain force stepping from a perturbed start.
 use dcone::continuation::solve::{solve, Settings, Target};
 use dcone::continuation::RunState;
 use dcone::energy::load::Load;
@@ -93,20 +93,20 @@ fn truss_past_its_limit_point_under_displacement_and_arclength_control() {
     }
 }
 
-fn quickstart_text() -> String {
-    std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("problems/quickstart.toml")).unwrap()
+fn sixfold_text() -> String {
+    std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("problems/sixfold_r20.toml")).unwrap()
 }
 
-/// The quickstart scene with its [run] replaced by `run`.
-fn quickstart_with(run: &str) -> Scene {
-    let text = quickstart_text();
+/// The six-fold-symmetric scene with its [run] replaced by `run`.
+fn sixfold_with(run: &str) -> Scene {
+    let text = sixfold_text();
     let head = &text[..text.find("[run]").unwrap()];
     Scene::from_toml(&format!("{head}[run]\n{run}\n")).unwrap()
 }
 
 #[test]
 fn force_displacement_and_arclength_control_agree_on_the_stable_branch() {
-    let force = quickstart_with("control = \"force\"\nstart = 100.0\nstep = 300.0\nmax_force = 2000.0");
+    let force = sixfold_with("control = \"force\"\nstart = 100.0\nstep = 300.0\nmax_force = 2000.0");
     let sf = dcone::continuation::run(force.clone(), build_model(&force), &tmp("qs-force"), None, false, false).unwrap();
     let mut model = build_model(&force);
     let settings = Settings::from_scene(&force, &model);
@@ -114,7 +114,7 @@ fn force_displacement_and_arclength_control_agree_on_the_stable_branch() {
         ("displacement", "control = \"displacement\"\nstart = 0.15\nstep = 0.1\nmax_z = 0.65"),
         ("arclength", "control = \"arclength\"\nstart = 100.0\nstep = 0.1\nmax_z = 0.65"),
     ] {
-        let scene = quickstart_with(run);
+        let scene = sixfold_with(run);
         let s = dcone::continuation::run(scene.clone(), build_model(&scene), &tmp(control), None, false, false).unwrap();
         assert!(!s.failed && s.rows.len() >= 4, "{control}: {:?}", s.finished);
         for r in s.rows.iter().filter(|r| r.force <= 2000.0) {
@@ -131,12 +131,12 @@ fn force_displacement_and_arclength_control_agree_on_the_stable_branch() {
 }
 
 #[test]
-fn quickstart_dcone_matches_where_perturbed_force_stepping_leaves_the_symmetric_branch() {
-    let scene = quickstart_with("control = \"force\"\nstart = 100.0\nstep = 250.0\nmax_step = 1000.0\nmax_force = 3500.0");
+fn the_symmetry_breaking_matches_where_perturbed_force_stepping_leaves_the_symmetric_branch() {
+    let scene = sixfold_with("control = \"force\"\nstart = 100.0\nstep = 250.0\nmax_step = 1000.0\nmax_force = 3500.0");
     let s = dcone::continuation::run(scene.clone(), build_model(&scene), &tmp("qs-dcone"), None, false, false).unwrap();
-    let dc: Vec<_> = s.events.iter().filter(|e| e.kind == "dcone").collect();
+    let dc: Vec<_> = s.events.iter().filter(|e| e.kind == "symmetry_breaking").collect();
     assert_eq!(dc.len(), 1, "{:?}", s.events);
-    let crit = s.critical.clone().unwrap();
+    let crit = s.symmetry_breaking.clone().unwrap();
     assert!((crit.force_hi - crit.force_lo) <= 1e-3 * crit.force, "bracket {crit:?}");
     assert!(crit.lambda_lo > 0.0 && crit.lambda_hi < 0.0, "{crit:?}");
     assert_ne!(crit.branch, "none");
@@ -145,15 +145,15 @@ fn quickstart_dcone_matches_where_perturbed_force_stepping_leaves_the_symmetric_
     let after = dc[0].details["asymmetry_after"].as_f64().unwrap();
     assert!(after > 1e-2, "{after}");
     // displacement control finds the same critical point
-    let zc = quickstart_with("control = \"displacement\"\nstart = 0.15\nstep = 0.05\nmax_step = 0.2\nmax_z = 0.8");
+    let zc = sixfold_with("control = \"displacement\"\nstart = 0.15\nstep = 0.05\nmax_step = 0.2\nmax_z = 0.8");
     let sd = dcone::continuation::run(zc.clone(), build_model(&zc), &tmp("qs-dcone-z"), None, false, false).unwrap();
-    let cd = sd.critical.clone().expect("a d-cone under displacement control");
+    let cd = sd.symmetry_breaking.clone().expect("a symmetry breaking under displacement control");
     println!("F_c: force control {} displacement control {} (z_c {} vs {})", crit.force, cd.force, crit.z, cd.z);
     assert!((cd.force - crit.force).abs() < 2e-3 * crit.force, "F_c {} (z control) vs {} (F control)", cd.force, crit.force);
     assert_eq!(cd.wavenumber, crit.wavenumber);
     // plain force stepping (no bisection, no branch switching) from a start
     // perturbed by 1e-3: where does its asymmetry leave the perturbation's size?
-    let noisy = Scene::from_toml(&std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("problems/quickstart.toml")).unwrap().replace("noise = 0.0", "noise = 0.001")).unwrap();
+    let noisy = Scene::from_toml(&std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("problems/sixfold_r20.toml")).unwrap().replace("noise = 0.0", "noise = 0.001")).unwrap();
     let model = build_model(&noisy);
     let rings = dcone::continuation::azimuthal::Rings::new(&model.mesh.positions, noisy.sheet.spacing);
     let mut model = model;
@@ -176,7 +176,7 @@ fn quickstart_dcone_matches_where_perturbed_force_stepping_leaves_the_symmetric_
     assert!(a1 > 30.0 * a0, "the asymmetry must grow from the perturbation's size: {a0} -> {a1}");
     let mid = (a0 * a1).sqrt();
     let leave = trace.iter().find(|t| t.0 >= 2000.0 && t.1 > mid).unwrap().0;
-    assert!((leave - crit.force).abs() < 0.03 * crit.force, "perturbed stepping leaves at F = {leave}, the d-cone event says F_c = {}", crit.force);
+    assert!((leave - crit.force).abs() < 0.03 * crit.force, "perturbed stepping leaves at F = {leave}, the symmetry_breaking event says {}", crit.force);
 }
 
 #[test]
@@ -203,11 +203,11 @@ fn pulling_through_a_small_hole_reports_the_first_contact() {
 }
 
 /// The tangent predictor against central differences of two neighbouring
-/// equilibria of the quickstart sheet, under force and displacement control.
+/// equilibria of the six-fold-symmetric sheet, under force and displacement control.
 #[test]
 fn branch_tangent_matches_central_differences_of_equilibria() {
     // free rotation (indefinite along it: the CG path) and pinned (direct solve)
-    let text = quickstart_text();
+    let text = sixfold_text();
     let pinned = text.replace("[load]\n", "[load]\npin_rotation = true\n");
     assert_ne!(pinned, text);
     for (case, t) in [("free rotation", text.as_str()), ("pinned rotation", pinned.as_str())] {

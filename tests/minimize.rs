@@ -205,19 +205,19 @@ fn near_zero_soft_modes_end_honestly() {
 
 #[test]
 fn just_below_the_dcone_every_method_ends_honestly() {
-    // locate the d-cone of the quickstart scene with the continuation, then
+    // locate the symmetry breaking of the six-fold scene with the continuation, then
     // start every method from its last stable state (lambda_min near zero),
     // perturbed, at that load
-    let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("problems/quickstart.toml");
+    let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("problems/sixfold_r20.toml");
     let text = std::fs::read_to_string(&path).unwrap().replace("max_force = 12000.0", "max_force = 3000.0");
     let sc = dcone::scene::Scene::from_toml(&text).unwrap();
     let dir = std::env::temp_dir().join(format!("dcone-below-fc-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let state = dcone::continuation::run(sc.clone(), dcone::scene::build_model(&sc), &dir, None, false, false).unwrap();
-    let crit = state.critical.expect("the quickstart scene has a d-cone below F = 3000");
+    let crit = state.symmetry_breaking.expect("the six-fold scene loses its symmetry below F = 3000");
     let soft = crit.lambda_lo;
     let mut model = dcone::scene::build_model(&sc);
-    let x_c = dcone::io::snapshot::Snapshot::read(&dir.join("critical.snapshot.json"), model.n_vertices()).unwrap().x;
+    let x_c = dcone::io::snapshot::Snapshot::read(&dir.join("symmetry_breaking.snapshot.json"), model.n_vertices()).unwrap().x;
     model.set_force(crit.force_lo);
     println!("F_c bracket {} .. {}, lambda_min below {soft:e}", crit.force_lo, crit.force_hi);
     assert!(soft > 0.0 && soft < 0.1, "a soft mode near zero: {soft}");

@@ -26,8 +26,26 @@ fn rows(dir: &Path) -> usize {
 
 #[test]
 fn a_killed_run_resumes_to_the_identical_curve() {
-    let scene = "problems/quickstart.toml";
-    let full = tmp("full");
+    // the six-fold-symmetric sheet past its symmetry breaking (a located event, a branch switch)
+    let scene_path = tmp("sixfold.toml");
+    std::fs::write(&scene_path, read(&PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("problems/sixfold_r20.toml")).replace("max_force = 12000.0", "max_force = 5000.0")).unwrap();
+    let scene = scene_path.to_str().unwrap();
+    killed_and_resumed(scene, "full", "part", 4, "symmetry_breaking");
+}
+
+#[test]
+fn a_run_killed_while_tracing_the_dcone_branch_back_resumes_to_the_identical_curve() {
+    let scene_path = tmp("hysteresis.toml");
+    std::fs::write(&scene_path, read(&PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("problems/hysteresis.toml")).replace("max_z = 2.6", "max_z = 2.0")).unwrap();
+    let scene = scene_path.to_str().unwrap();
+    let full = killed_and_resumed(scene, "full-h", "part-h", 0, "dcone");
+    assert!(read(&full.join("curve.csv")).contains("dcone_back"));
+}
+
+/// Runs `scene` whole, then again killed (SIGKILL) once it has `kill_at`
+/// rows (0: once it traces a branch back), resumes it, and compares.
+fn killed_and_resumed(scene: &str, full_name: &str, part_name: &str, kill_at: usize, event: &str) -> PathBuf {
+    let full = tmp(full_name);
     let out = dcone(&["run", scene, "--out", full.to_str().unwrap(), "--quiet", "--json"]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let v: serde_json::Value = serde_json::from_str(String::from_utf8(out.stdout).unwrap().trim()).unwrap();
@@ -39,17 +57,17 @@ fn a_killed_run_resumes_to_the_identical_curve() {
         assert!(header.split(',').any(|c| c == col), "curve.csv lacks {col}: {header}");
     }
     let events: serde_json::Value = serde_json::from_str(&read(&full.join("events.json"))).unwrap();
-    let dc = events.as_array().unwrap().iter().find(|e| e["kind"] == "dcone").expect("a dcone event");
+    let dc = events.as_array().unwrap().iter().find(|e| e["kind"] == event).unwrap_or_else(|| panic!("a {event} event"));
     for key in ["kind", "force", "z", "step"] {
         assert!(dc.get(key).is_some(), "event lacks {key}");
     }
-    assert_eq!(dc["force"], v["critical"]["force"]);
-    for f in ["force_z.png", "force_z.svg", "energies_z.png", "energies_z.svg", "critical_mode.snapshot.json", "critical_mode.vtk", "run.json", "snapshots/step_000000.vtk", "snapshots/step_000000.dump"] {
+    assert_eq!(dc["force"], v[event]["force"]);
+    for f in ["force_z.png", "force_z.svg", "energies_z.png", "energies_z.svg", &format!("{event}_mode.snapshot.json"), &format!("{event}_mode.vtk"), "run.json", "snapshots/step_000000.vtk", "snapshots/step_000000.dump"] {
         assert!(full.join(f).exists(), "{f} missing");
     }
 
     // the same run, killed (SIGKILL) mid-way, then resumed
-    let part = tmp("part");
+    let part = tmp(part_name);
     let mut child = Command::new(env!("CARGO_BIN_EXE_dcone"))
         .args(["run", scene, "--out", part.to_str().unwrap(), "--quiet"])
         .current_dir(env!("CARGO_MANIFEST_DIR"))
@@ -58,13 +76,14 @@ fn a_killed_run_resumes_to_the_identical_curve() {
         .spawn()
         .unwrap();
     let t0 = std::time::Instant::now();
-    while rows(&part) < 4 && t0.elapsed().as_secs() < 120 {
+    let ready = |p: &Path| if kill_at > 0 { rows(p) >= kill_at } else { std::fs::read_to_string(p.join("curve.csv")).is_ok_and(|t| t.contains("dcone_back")) };
+    while !ready(&part) && t0.elapsed().as_secs() < 300 {
         std::thread::sleep(std::time::Duration::from_millis(10));
     }
     child.kill().unwrap();
     child.wait().unwrap();
     let n_killed = rows(&part);
-    assert!(n_killed >= 4 && n_killed < n_full, "killed after {n_killed} of {n_full} rows");
+    assert!(n_killed >= kill_at.max(1) && n_killed < n_full, "killed after {n_killed} of {n_full} rows");
     // without --resume the directory is not overwritten
     let out = dcone(&["run", scene, "--out", part.to_str().unwrap(), "--quiet"]);
     assert!(!out.status.success());
@@ -80,13 +99,14 @@ fn a_killed_run_resumes_to_the_identical_curve() {
     let out = dcone(&["plot", part.to_str().unwrap()]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     assert!(part.join("force_z.png").exists());
+    full
 }
 
 #[test]
 fn resume_refuses_a_changed_scene_and_bad_run_fields_are_named() {
     let dir = tmp("changed");
     let scene = tmp("scene.toml");
-    let text = read(&PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("problems/quickstart.toml")).replace("max_force = 12000.0", "max_force = 600.0");
+    let text = read(&PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("problems/sixfold_r20.toml")).replace("max_force = 12000.0", "max_force = 600.0");
     std::fs::write(&scene, &text).unwrap();
     let out = dcone(&["run", scene.to_str().unwrap(), "--out", dir.to_str().unwrap(), "--quiet"]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));

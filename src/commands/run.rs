@@ -16,8 +16,10 @@ pub struct RunSummary {
     pub reason: String,
     pub steps: usize,
     pub events: usize,
-    /// The first d-cone (null if none was found).
-    pub critical: Option<Critical>,
+    /// The first loss of axisymmetry (null if none was found).
+    pub symmetry_breaking: Option<Critical>,
+    /// The paper's d-cone: where the stretched branch ends (null if none was found).
+    pub dcone: Option<Critical>,
     pub last_force: f64,
     pub last_z: f64,
     pub vertices: usize,
@@ -76,7 +78,8 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
         reason: state.finished.clone().unwrap_or_default(),
         steps: state.rows.len(),
         events: state.events.len(),
-        critical: state.critical.clone(),
+        symmetry_breaking: state.symmetry_breaking.clone(),
+        dcone: state.dcone.clone(),
         last_force: last.map_or(f64::NAN, |r| r.force),
         last_z: last.map_or(f64::NAN, |r| r.z),
         vertices: n,
@@ -87,16 +90,18 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
         println!("{}", serde_json::to_string(&summary)?);
     } else {
         println!("{}: {} after {} steps ({}), {:.1} s", summary.scene, summary.status, summary.steps, summary.reason, summary.seconds);
-        match &summary.critical {
+        let d = state.scene.sheet.spacing;
+        match &summary.symmetry_breaking {
             Some(c) => println!(
-                "  d-cone: F_c = {:.6} (bracket {:.6} .. {:.6}), z_c = {:.6} sigma = {:.4} d, wavenumber {}, branch {}",
-                c.force,
-                c.force_lo,
-                c.force_hi,
-                c.z,
-                c.z / state.scene.sheet.spacing,
-                c.wavenumber,
-                c.branch
+                "  symmetry breaking: F = {:.6} (bracket {:.6} .. {:.6}), z = {:.6} sigma = {:.4} d, wavenumber {}, {}, branch {}",
+                c.force, c.force_lo, c.force_hi, c.z, c.z / d, c.wavenumber, c.mechanism, c.branch
+            ),
+            None => println!("  no symmetry breaking found"),
+        }
+        match &summary.dcone {
+            Some(c) => println!(
+                "  d-cone: F_c = {:.6} (bracket {:.6} .. {:.6}), z_c = {:.6} sigma = {:.4} d, {}, wavenumber {}",
+                c.force, c.force_lo, c.force_hi, c.z, c.z / d, c.mechanism, c.wavenumber
             ),
             None => println!("  no d-cone found"),
         }

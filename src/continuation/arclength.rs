@@ -43,6 +43,7 @@ pub fn correct(model: &Model, s: &Settings, mut x: Vec<f64>, plane: &Plane) -> (
     let mut col = vec![0.0; n];
     let (mut status, mut message, mut iterations, mut evaluations) = (Termination::MaxIterations, String::new(), 0, 0);
     let max_it = s.params.max_iterations.min(100);
+    let x_start = x.clone();
     let mut residual_n;
     loop {
         let en = model.energies(&x, Some(&mut g));
@@ -98,8 +99,20 @@ pub fn correct(model: &Model, s: &Settings, mut x: Vec<f64>, plane: &Plane) -> (
         dy[tz] = -dz; // the tip's own z: z_tip = z_tip0 - z
         let cap = max_step(&dy).max(dz.abs());
         let alpha = if cap > 0.5 { 0.5 / cap } else { 1.0 };
+        // conservative advancement: no contact pair closes more than a fraction of its gap
+        let alpha = alpha * model.advance(&x, &dy.iter().map(|v| alpha * v).collect::<Vec<f64>>());
         x.iter_mut().zip(&dy).for_each(|(xi, di)| *xi += alpha * di);
         iterations += 1;
+        if let Some(limit) = s.params.max_travel {
+            let far = max_step(&x.iter().zip(&x_start).map(|(a, b)| a - b).collect::<Vec<f64>>());
+            if far > limit {
+                status = Termination::Departed;
+                message = format!("a vertex moved {far:.3} sigma from the start, farther than max_travel = {limit:.3} (corrector iteration {iterations})");
+                let _ = model.energies(&x, Some(&mut g));
+                p.project(&mut g);
+                break;
+            }
+        }
     }
     let en = model.energies(&x, None);
     let report = Report {

@@ -1,9 +1,11 @@
-//! Events of a continuation (`events.json`): `first_contact`, `dcone`,
-//! `snap_through` (z jumps at nearly constant F), `force_drop` (the reaction
-//! falls at nearly constant z: a snap seen under z control), `plateau`,
-//! `satellite_dcone`. Found from the accepted rows by
-//! small pure detectors, so that each can be tested on a synthetic curve.
-//! The `dcone` event is found by the runner itself (it needs the bisection).
+//! Events of a continuation (`events.json`) seen in the accepted rows:
+//! `first_contact`, `snap_through` (z jumps at nearly constant F),
+//! `force_drop` (the reaction falls at nearly constant z: a snap seen under
+//! z control), `plateau`, `satellite_dcone`. Found by small pure detectors,
+//! so that each can be tested on a synthetic curve. The located events
+//! (`symmetry_breaking`, `dcone`, `limit_point`, `bifurcation`,
+//! `branch_found`, `dcone_end`, `dcone_maxwell`) come from
+//! [`super::instability`].
 use super::curve::Row;
 use serde::{Deserialize, Serialize};
 
@@ -77,8 +79,10 @@ pub struct Detector {
 }
 
 impl Detector {
-    /// Events completed by the newest row `rows.last()`; `last` = the run ends here.
-    pub fn observe(&mut self, rows: &[Row], th: &Thresholds, last: bool) -> Vec<Event> {
+    /// Events completed by the newest row `rows.last()`, which continues
+    /// from row `prev` (the row before it, except after a branch traced
+    /// back); `last` = the run ends here.
+    pub fn observe(&mut self, rows: &[Row], prev: Option<usize>, th: &Thresholds, last: bool) -> Vec<Event> {
         let mut out = Vec::new();
         let k = rows.len() - 1;
         let r = &rows[k];
@@ -86,8 +90,8 @@ impl Detector {
             self.contact_seen = true;
             out.push(Event::new("first_contact", r.force, r.z, k).with("self_avoid", r.self_avoid));
         }
-        if k > 0 {
-            let p = &rows[k - 1];
+        if let Some(j) = prev {
+            let p = &rows[j];
             let (dz, df) = (r.z - p.z, r.force - p.force);
             if !th.displacement_controlled && dz.abs() > th.snap_dz && df.abs() <= 0.05 * r.force.abs().max(p.force.abs()) {
                 out.push(Event::new("snap_through", r.force, p.z, k).with("z_after", r.z).with("force_before", p.force));
@@ -99,9 +103,9 @@ impl Detector {
             // plateau: slope dF/dz below a fraction of the secant F/z
             let flat = dz > 0.0 && r.z > 0.0 && (df / dz).abs() < th.plateau_slope * (r.force / r.z).abs();
             match (self.plateau_start, flat) {
-                (None, true) => self.plateau_start = Some(k - 1),
+                (None, true) => self.plateau_start = Some(j),
                 (Some(s), false) => {
-                    out.extend(plateau(rows, s, k - 1, th));
+                    out.extend(plateau(rows, s, j, th));
                     self.plateau_start = None;
                 }
                 _ => {}
@@ -176,7 +180,7 @@ mod tests {
             if k == dcone_at {
                 d.dcone_seen = true;
             }
-            ev.extend(d.observe(&rows, th, k + 1 == curve.len()));
+            ev.extend(d.observe(&rows, k.checked_sub(1), th, k + 1 == curve.len()));
         }
         ev
     }

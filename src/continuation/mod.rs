@@ -1,19 +1,27 @@
 //! Continuation: the force-displacement curve as a sequence of equilibria.
-//! [`runner`] owns the loop; [`solve`] computes one equilibrium per control
-//! (force, displacement, or the [`arclength`] corrector); [`azimuthal`]
-//! measures how far a shape is from axisymmetric; [`events`] finds events in
-//! the accepted rows ([`curve`]); [`output`] writes files and progress;
-//! [`plots`] draws the curve.
+//! [`runner`] owns the loop and [`state`] what it remembers; [`trial`]
+//! judges whether a step followed its branch; [`instability`] locates,
+//! classifies and leaves the ends of branches; [`hysteresis`] finds the
+//! Maxwell point of coexisting branches; [`solve`] computes one equilibrium
+//! per control (force, displacement, or the [`arclength`] corrector);
+//! [`azimuthal`] measures how far a shape is from axisymmetric; [`events`]
+//! finds events in the accepted rows ([`curve`]); [`output`] writes files
+//! and progress; [`plots`] draws the curve.
 pub mod arclength;
 pub mod azimuthal;
 pub mod curve;
 pub mod events;
+pub mod hysteresis;
+pub mod instability;
 pub mod output;
 pub mod plots;
 pub mod runner;
 pub mod solve;
+pub mod state;
+pub mod trial;
 
-pub use runner::{Critical, RunState, Runner};
+pub use runner::Runner;
+pub use state::{Critical, RunState};
 
 /// Runs (or, with `resume`, continues) the continuation of `scene` on
 /// `model`, writing into `dir`; log lines go to stderr when `verbose`.

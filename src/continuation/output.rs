@@ -3,7 +3,7 @@
 //! then renamed), snapshots (dcone JSON, VTK, LAMMPS dump) at events and
 //! every N steps, the critical mode, `run.log`; and its progress on the terminal.
 use super::curve::{to_csv, Row};
-use super::runner::{Critical, RunState};
+use super::state::{Critical, RunState};
 use crate::error::{Error, Result};
 use crate::io::snapshot::{lammps_dump, Snapshot};
 use crate::io::{vtk, write_atomic};
@@ -99,12 +99,13 @@ impl Output {
         write_atomic(&base.with_extension("dump"), &lammps_dump(&model.mesh.ids, x, &f, &model.ring, row.step))
     }
 
-    /// The last stable configuration before the d-cone and its critical mode.
-    pub fn mode(&self, model: &Model, x: &[f64], mode: &[f64], crit: &Critical) -> Result<()> {
-        let note = format!("critical state: F_c {} z_c {} wavenumber {}", crit.force, crit.z, crit.wavenumber);
-        Snapshot::new(x, crit.force_lo, note.clone()).write(&self.dir.join("critical.snapshot.json"))?;
-        Snapshot::new(mode, crit.force, format!("critical mode (unit norm), wavenumber {}", crit.wavenumber)).write(&self.dir.join("critical_mode.snapshot.json"))?;
-        write_atomic(&self.dir.join("critical_mode.vtk"), &vtk::polydata(&note, x, &model.mesh.positions, &model.mesh.topology.triangles, Some(("mode", mode))))
+    /// The last stable configuration before a located instability and its
+    /// critical mode: `STEM.snapshot.json`, `STEM_mode.snapshot.json`, `STEM_mode.vtk`.
+    pub fn mode(&self, model: &Model, x: &[f64], mode: &[f64], crit: &Critical, stem: &str) -> Result<()> {
+        let note = format!("{}: F {} z {} wavenumber {} ({})", crit.kind, crit.force, crit.z, crit.wavenumber, crit.mechanism);
+        Snapshot::new(x, crit.force_lo, note.clone()).write(&self.dir.join(format!("{stem}.snapshot.json")))?;
+        Snapshot::new(mode, crit.force, format!("critical mode (unit norm), wavenumber {}", crit.wavenumber)).write(&self.dir.join(format!("{stem}_mode.snapshot.json")))?;
+        write_atomic(&self.dir.join(format!("{stem}_mode.vtk")), &vtk::polydata(&note, x, &model.mesh.positions, &model.mesh.topology.triangles, Some(("mode", mode))))
     }
 
     /// curve.csv, events.json, then checkpoint.json (the last rename commits the step).
@@ -124,8 +125,8 @@ pub fn write_outputs(dir: &Path, s: &RunState) -> Result<()> {
 pub fn read_checkpoint(path: &Path) -> Result<RunState> {
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
     let s: RunState = serde_json::from_str(&text).map_err(|e| Error::invalid("--resume", path.display(), format!("a checkpoint written by dcone run: {e}")))?;
-    if s.format != super::runner::FORMAT {
-        return Err(Error::invalid("checkpoint format", &s.format, super::runner::FORMAT));
+    if s.format != super::state::FORMAT {
+        return Err(Error::invalid("checkpoint format", &s.format, super::state::FORMAT));
     }
     Ok(s)
 }

@@ -119,6 +119,9 @@ pub fn descend_along(model: &mut Model, target: &Target, x: &[f64], v: &[f64], s
     });
     model.refresh(x);
     let at = |s: f64| -> Vec<f64> { x.iter().zip(v).map(|(a, b)| a + s * b).collect() };
+    // conservative advancement: never farther than the contacts allow
+    let s_max = s_max * model.advance(x, &v.iter().map(|b| s_max * b).collect::<Vec<f64>>());
+    let s0 = s0.min(s_max);
     let mut pts = vec![(0.0, model.energy(x))];
     let mut s = s0;
     while s <= s_max {

@@ -71,6 +71,10 @@ impl Term for HoleRing {
         TermKind::Hole
     }
 
+    fn advance(&self, x: &[f64], d: &[f64], fraction: f64) -> f64 {
+        crate::contact::advance::fixed_points(x, d, &self.points, fraction)
+    }
+
     fn energy(&self, x: &[f64]) -> f64 {
         parallel::sum(x.len() / 3, |i| {
             let mut e = 0.0;

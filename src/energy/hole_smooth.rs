@@ -135,6 +135,10 @@ impl Term for HoleSmooth {
         TermKind::Hole
     }
 
+    fn advance(&self, x: &[f64], d: &[f64], fraction: f64) -> f64 {
+        crate::contact::advance::circle(x, d, self.radius, fraction)
+    }
+
     fn energy(&self, x: &[f64]) -> f64 {
         parallel::sum(x.len() / 3, |i| {
             let p = at(x, i);

@@ -67,6 +67,12 @@ pub trait Term: Send + Sync {
     fn pair_stats(&self, _x: &[f64]) -> Option<(usize, usize, usize)> {
         None
     }
+    /// Contact terms: the largest fraction `s <= 1` of the step `d` from `x`
+    /// along which none of the vertex pairs this term guards closes more
+    /// than `fraction` of its distance ([`crate::contact::advance`]); other terms: 1.
+    fn advance(&self, _x: &[f64], _d: &[f64], _fraction: f64) -> f64 {
+        1.0
+    }
 }
 
 /// Appends a 3x3 block at vertex pair `(a, b)`.

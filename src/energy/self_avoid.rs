@@ -135,6 +135,10 @@ impl Term for SelfAvoid {
         Some(self.stats(x))
     }
 
+    fn advance(&self, x: &[f64], d: &[f64], fraction: f64) -> f64 {
+        crate::contact::advance::sheet_pairs(x, d, &self.excluded, fraction)
+    }
+
     fn hessian_blocks(&self, x: &[f64], out: &mut Vec<Block>) {
         self.with_list(x, |list| {
             parallel::blocks(x.len() / 3, out, |i, out| {

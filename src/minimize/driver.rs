@@ -18,11 +18,16 @@ pub struct Params {
     pub max_iterations: usize,
     pub max_evaluations: usize,
     pub time_limit: Option<Duration>,
+    /// Stop (as `departed`, not converged) once some vertex is farther than
+    /// this from where the minimization started (sigma): a continuation step
+    /// that leaves the neighbourhood of its prediction has left its branch,
+    /// and converging the far state would be wasted work.
+    pub max_travel: Option<f64>,
 }
 
 impl Default for Params {
     fn default() -> Self {
-        Params { ftol: 1e-6, ftol_norm: None, etol: 0.0, max_iterations: 100_000, max_evaluations: 1_000_000, time_limit: None }
+        Params { ftol: 1e-6, ftol_norm: None, etol: 0.0, max_iterations: 100_000, max_evaluations: 1_000_000, time_limit: None, max_travel: None }
     }
 }
 
@@ -37,6 +42,8 @@ pub enum Termination {
     LineSearchFailed,
     NonFinite,
     Stalled,
+    /// Left the neighbourhood of the start set by [`Params::max_travel`].
+    Departed,
 }
 
 impl Termination {
@@ -49,6 +56,7 @@ impl Termination {
             Termination::LineSearchFailed => "line_search_failed",
             Termination::NonFinite => "non_finite",
             Termination::Stalled => "stalled",
+            Termination::Departed => "departed",
         }
     }
 }
@@ -117,6 +125,7 @@ pub fn minimize(
     let t0 = Instant::now();
     let (e0, c0, f0) = (p.evaluations(), p.hvp_count(), p.factorization_count());
     let n = x0.len();
+    let x_start = if params.max_travel.is_some() { x0.clone() } else { Vec::new() };
     let mut s = State { x: x0, e: 0.0, g: vec![0.0; n], iteration: 0 };
     let mut message = String::new();
     let status;
@@ -166,6 +175,14 @@ pub fn minimize(
                 }
             }
             s.iteration += 1;
+            if let Some(limit) = params.max_travel {
+                let travel = s.x.iter().zip(&x_start).map(|(a, b)| a - b).collect::<Vec<f64>>();
+                let far = super::problem::max_step(&travel);
+                if far > limit {
+                    message = format!("a vertex moved {far:.3} sigma from the start, farther than max_travel = {limit:.3} (iteration {})", s.iteration);
+                    break Termination::Departed;
+                }
+            }
             if params.etol > 0.0 && (e_before - s.e).abs() <= params.etol * e_before.abs().max(1e-300) && !converged(&s) {
                 message = format!("relative energy change below etol = {:e} while the max force is {:.3e} > ftol", params.etol, max_force(&s.g));
                 break Termination::Stalled;

@@ -88,6 +88,15 @@ impl Minimizer for Fire {
             }
         }
         p.project(&mut self.v);
+        // conservative advancement: a step that would close a contact pair
+        // by more than a fraction of its gap is cut, and the velocity with it
+        let dx: Vec<f64> = self.v.iter().map(|v| self.dt * v).collect();
+        let safe = p.advance(&s.x, &dx);
+        if safe < 1.0 {
+            self.v.iter_mut().for_each(|v| *v *= safe);
+            self.alpha = self.alpha0;
+            self.n_positive = 0;
+        }
         drift(&mut s.x, &self.v, self.dt);
         s.e = p.energy_gradient(&s.x, &mut s.g);
         let f1: Vec<f64> = s.g.iter().map(|g| -g).collect();

@@ -20,6 +20,10 @@ const EVALS_PER_ITERATION: usize = 200;
 struct Op<'p, 'm> {
     p: &'p Problem<'m>,
     evals: std::cell::Cell<usize>,
+    /// The iterate the line search starts from.
+    from: Vec<f64>,
+    /// Set when a trial point was refused as unsafe.
+    refused: std::cell::Cell<bool>,
 }
 
 impl Op<'_, '_> {
@@ -30,6 +34,17 @@ impl Op<'_, '_> {
         }
         Ok(())
     }
+
+    /// Conservative advancement: argmin's line search cannot be cut, so a
+    /// trial point that closes a contact pair too far ends the search.
+    fn safe(&self, x: &[f64]) -> Result<(), ArgminError> {
+        let d: Vec<f64> = x.iter().zip(&self.from).map(|(a, b)| a - b).collect();
+        if self.p.advance(&self.from, &d) < 1.0 {
+            self.refused.set(true);
+            return Err(ArgminError::msg("a trial step of its line search would close a contact pair by more than half its gap"));
+        }
+        Ok(())
+    }
 }
 
 impl CostFunction for Op<'_, '_> {
@@ -37,6 +52,7 @@ impl CostFunction for Op<'_, '_> {
     type Output = f64;
     fn cost(&self, x: &Vector) -> Result<f64, ArgminError> {
         self.budget()?;
+        self.safe(x)?;
         Ok(self.p.energy(x))
     }
 }
@@ -46,6 +62,7 @@ impl Gradient for Op<'_, '_> {
     type Gradient = Vector;
     fn gradient(&self, x: &Vector) -> Result<Vector, ArgminError> {
         self.budget()?;
+        self.safe(x)?;
         let mut g = vec![0.0; x.len()];
         self.p.energy_gradient(x, &mut g);
         Ok(g)
@@ -70,7 +87,7 @@ impl Minimizer for ArgminLbfgs {
     }
 
     fn step(&mut self, p: &Problem, s: &mut State) -> Step {
-        let mut problem = ArgminProblem::new(Op { p, evals: std::cell::Cell::new(0) });
+        let mut problem = ArgminProblem::new(Op { p, evals: std::cell::Cell::new(0), from: s.x.clone(), refused: std::cell::Cell::new(false) });
         if self.solver.is_none() {
             let mut solver = LBFGS::new(MoreThuenteLineSearch::new(), self.memory);
             let st = Iter::new().param(s.x.clone()).cost(s.e).gradient(s.g.clone());
@@ -92,7 +109,10 @@ impl Minimizer for ArgminLbfgs {
                     Step::Continue
                 } else {
                     let used = problem.problem.as_ref().map_or(0, |o| o.evals.get());
-                    let why = if used > EVALS_PER_ITERATION {
+                    let refused = problem.problem.as_ref().is_some_and(|o| o.refused.get());
+                    let why = if refused {
+                        "argmin L-BFGS: a trial point of its line search would close a contact pair by more than half its gap (conservative advancement), and its line search cannot be shortened; try --method lbfgs or newton".to_string()
+                    } else if used > EVALS_PER_ITERATION {
                         format!("argmin L-BFGS: its More-Thuente line search used more than {EVALS_PER_ITERATION} evaluations in one iteration (energy round-off); try --method lbfgs or newton")
                     } else {
                         "argmin L-BFGS returned no iterate".to_string()

@@ -47,6 +47,8 @@ pub fn wolfe(p: &Problem, x: &[f64], e0: f64, g0: &[f64], d: &[f64], alpha0: f64
         return Err(format!("not a descent direction (g.d = {de0:e})"));
     }
     let a_max = par.max_displacement / max_step(d).max(1e-300);
+    // conservative advancement: no contact pair closes more than a fraction of its gap
+    let a_max = a_max * p.advance(x, &d.iter().map(|v| a_max * v).collect::<Vec<f64>>());
     let eval = |a: f64| -> Trial {
         let xa = axpy(x, a, d);
         let mut g = vec![0.0; x.len()];

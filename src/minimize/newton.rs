@@ -38,8 +38,10 @@ pub fn diagonal_scale(h: &faer::sparse::SparseColMat<usize, f64>) -> f64 {
 }
 
 /// Backtracking along the descent direction `d` (capped to `max_disp` per
-/// vertex): Armijo on the energy, or, once the decrease is below round-off,
-/// a smaller force. Updates `s` and returns the step length on success.
+/// vertex, and to the conservative-advancement bound of the contacts,
+/// [`Problem::advance`]): Armijo on the energy, or, once the decrease is
+/// below round-off, a smaller force. Updates `s` and returns the step
+/// length on success.
 ///
 /// When the cap shortened `d` and the capped step was taken whole, the step
 /// goes on along `d` in further increments of the cap, up to the uncapped
@@ -71,7 +73,11 @@ pub(crate) fn backtrack(p: &Problem, s: &mut State, mut d: Vec<f64>, max_disp: f
     }
     let gd = dot(&d, &s.g);
     let gnorm = norm(&s.g);
-    let mut alpha = 1.0;
+    // conservative advancement: no contact pair closes more than a fraction of its gap
+    let mut alpha = p.advance(&s.x, &d).min(1.0);
+    if alpha < 1.0 {
+        reach = 1.0;
+    }
     let mut gn = vec![0.0; d.len()];
     for _ in 0..40 {
         let xn = axpy(&s.x, alpha, &d);
@@ -111,6 +117,10 @@ fn extend(p: &Problem, x: &[f64], d: &[f64], e1: f64, reach: f64) -> (f64, f64) 
     let (mut best, mut e_best) = (1.0, e1);
     let mut k = 2.0;
     while k <= reach.floor().min(MAX_EXTENSION) {
+        // each further cap length only where it is safe whole from the last sample
+        if p.advance(&axpy(x, k - 1.0, d), d) < 1.0 {
+            break;
+        }
         let e = p.energy(&axpy(x, k, d));
         if !(e < e_best) {
             break;

@@ -82,6 +82,12 @@ impl Minimizer for NewtonCg {
                 d[i] = -r[i] + beta * d[i];
             }
         }
+        // conservative advancement: the step is cut where it would close a contact pair too far
+        let safe = p.advance(&s.x, &z);
+        if safe < 1.0 {
+            z.iter_mut().for_each(|v| *v *= safe);
+            hz.iter_mut().for_each(|v| *v *= safe);
+        }
         let pred = -(dot(&s.g, &z) + 0.5 * dot(&z, &hz));
         let xn = axpy(&s.x, 1.0, &z);
         let mut gn = vec![0.0; n];

@@ -92,6 +92,13 @@ impl<'a> Problem<'a> {
         e
     }
 
+    /// The safe fraction of the step `d` from `x` ([`Model::advance`]), held coordinates ignored.
+    pub fn advance(&self, x: &[f64], d: &[f64]) -> f64 {
+        let mut dp = d.to_vec();
+        self.project(&mut dp);
+        self.model.advance(x, &dp)
+    }
+
     /// The Hessian on the free coordinates times `v`.
     pub fn hvp(&self, x: &[f64], v: &[f64], out: &mut [f64]) {
         self.hvps.fetch_add(1, Ordering::Relaxed);

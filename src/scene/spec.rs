@@ -77,8 +77,10 @@ pub struct RunSpec {
     pub perturbation: f64,
     /// Seed of the random fallback perturbation.
     pub seed: u64,
-    /// The azimuthal symmetry counts as broken when the asymmetry grows by this factor in one step.
-    pub asymmetry_jump: f64,
+    /// After the d-cone, trace its branch back (decreasing the control) to
+    /// where it ends (`dcone_end`) and locate the Maxwell point of the two
+    /// branches (`dcone_maxwell`), then go on forward.
+    pub trace_back: bool,
     /// Arclength control: the force unit that makes F comparable to z
     /// (default: the slope dF/dz of the first step, so it starts at 45 degrees).
     pub force_scale: Option<f64>,
@@ -107,7 +109,7 @@ impl Default for RunSpec {
             fc_tolerance: 1e-3,
             perturbation: 1e-2,
             seed: 1,
-            asymmetry_jump: 10.0,
+            trace_back: true,
             force_scale: None,
             satellite_drop: 3.0,
             plateau_slope: 0.1,

@@ -49,9 +49,6 @@ impl RunSpec {
             return Err(Error::invalid("run.fc_tolerance", self.fc_tolerance, "0 < fc_tolerance < 0.5"));
         }
         positive("run.perturbation", self.perturbation)?;
-        if !(self.asymmetry_jump.is_finite() && self.asymmetry_jump > 1.0) {
-            return Err(Error::invalid("run.asymmetry_jump", self.asymmetry_jump, "a finite number > 1"));
-        }
         if let Some(f) = self.force_scale {
             positive("run.force_scale", f)?;
         }

@@ -1,0 +1,671 @@
+//! Where a branch ends, what the end is, and where the sheet goes from it.
+//!
+//! **Locate.** A step whose trial did not follow the branch brackets the
+//! branch's end between the last equilibrium of the branch (`lo`) and the
+//! failed trial (`hi`). The bracket shrinks by trials from `lo`: regula
+//! falsi (Illinois) on lambda_min while `hi` is a saddle of the branch,
+//! bisection otherwise (lambda_min jumps where a contact enters or leaves
+//! the WCA cutoff, and past a fold there is no state of the branch at all).
+//! A verdict at `hi` that may only say the step was long (no state near the
+//! prediction) is tried again from every nearer `lo`: a branch that goes on
+//! through `hi` was only curved, and a different state found there on the
+//! way is reported as `branch_found`. The bracket ends `fc_tolerance / 4`
+//! wide (relative), so its midpoint is within `fc_tolerance`.
+//!
+//! **Classify.** The critical mode (the saddle's lowest eigenvector at
+//! `hi`, or the last stable one's at `lo`) against the branch's tangent
+//! where the failed step started (a step before the end, where the tangent
+//! is not yet dominated by the softening mode): a fold (limit point) has
+//! them parallel, a bifurcation orthogonal (|cos| above or below 1/2).
+//! Where lambda_min does not go to zero but jumps below it (a contact
+//! leaving its WCA cutoff), the end is `discontinuous`. The first sign change of lambda_min on the
+//! axisymmetric branch is the `symmetry_breaking`; a branch that ends and
+//! snaps from a stretching-dominated state into a bending-dominated one is
+//! the paper's `dcone`; any other end is a `limit_point` (fold) or a
+//! `bifurcation`. Under displacement and arclength control, limit points of
+//! F(z) are regular points of the branch: they are located by bisection on
+//! the sign of dF/dz; the d-cone's F_c is then the largest of them on the
+//! stretched branch, where force control leaves it.
+//!
+//! **Leave.** From a saddle, descend along its unstable mode (both signs,
+//! the lower first) and minimize, repeating from a saddle found that way; a
+//! seeded random push is the last resort. From the end of a fold, the same
+//! from the last stable state along its critical mode.
+use super::events::Event;
+use super::hysteresis::{maxwell, Sample};
+use super::runner::{Anchor, Runner};
+use super::solve::{descend_along, problem, Target};
+use super::state::{Critical, Point, Resume};
+use super::trial::{self, Candidate, Verdict};
+use crate::minimize::problem::max_step;
+use crate::rng::SplitMix64;
+use crate::scene::Control;
+
+/// Trials one bracket may take.
+const MAX_TRIALS: usize = 60;
+/// Rounds of descent from successive saddles when leaving an unstable state.
+const MAX_ROUNDS: usize = 4;
+
+/// What locating a failed step found.
+pub enum Located {
+    /// The branch goes on through the step (it was only curved): its
+    /// equilibrium at the step's end, and `branch_found` events.
+    Continues(Candidate, Vec<Event>),
+    /// The branch ends inside the bracket: its last equilibrium found (None:
+    /// the current point), the first trial beyond, and how it was found.
+    End(Option<Candidate>, Candidate, Search),
+}
+
+/// How an end was located: trials taken, and lambda_min along the branch
+/// (h from the current point, lambda), the last entry at the bracket's `lo`.
+pub struct Search {
+    pub trials: usize,
+    pub lambdas: Vec<(f64, f64)>,
+    pub h_hi: f64,
+    /// The branch's tangent where the failed step started: a step away from
+    /// the end, where it is not yet dominated by the softening mode (at lo,
+    /// near a bifurcation of an asymmetric branch, `(b . v) / lambda_min`
+    /// makes any tangent parallel to the mode).
+    pub tangent: Option<Vec<f64>>,
+}
+
+impl Search {
+    /// Does lambda_min fall to zero within the bracket, as at a fold (like
+    /// the square root of the distance) or a crossing (linearly)? From the
+    /// last two points: the extrapolation of lambda^2 to the bracket's far
+    /// end must lose at least half of it. Where a contact leaves its WCA
+    /// cutoff instead, lambda_min jumps from a finite value to below zero.
+    pub fn continuous(&self) -> bool {
+        let n = self.lambdas.len();
+        if n < 2 {
+            return true;
+        }
+        let ((h0, l0), (h1, l1)) = (self.lambdas[n - 2], self.lambdas[n - 1]);
+        if !(l0.is_finite() && l1.is_finite()) || h1 <= h0 {
+            return true;
+        }
+        let slope = (l1 * l1 - l0 * l0) / (h1 - h0);
+        let at_hi = l1 * l1 + slope * (self.h_hi - h1);
+        at_hi <= 0.5 * l1 * l1
+    }
+}
+
+struct Failure {
+    h: f64,
+    c: Candidate,
+    /// The anchor's h when this verdict was reached.
+    from: f64,
+}
+
+/// The event of a located point.
+pub fn event_of(c: &Critical, step: usize) -> Event {
+    Event::new(&c.kind, c.force, c.z, step)
+        .with("force_lo", c.force_lo)
+        .with("force_hi", c.force_hi)
+        .with("z_lo", c.z_lo)
+        .with("z_hi", c.z_hi)
+        .with("lambda_lo", num(c.lambda_lo))
+        .with("lambda_hi", num(c.lambda_hi))
+        .with("mechanism", c.mechanism.clone())
+        .with("overlap", num(c.overlap))
+        .with("wavenumber", c.wavenumber)
+        .with("bisections", c.bisections)
+        .with("branch", c.branch.clone())
+}
+
+/// JSON has no NaN: null.
+fn num(v: f64) -> serde_json::Value {
+    serde_json::Number::from_f64(v).map_or(serde_json::Value::Null, serde_json::Value::Number)
+}
+
+fn distance(a: &[f64], b: &[f64]) -> f64 {
+    max_step(&a.iter().zip(b).map(|(x, y)| x - y).collect::<Vec<f64>>())
+}
+
+fn anchor(h: f64, c: &Candidate) -> Anchor {
+    Anchor { h, x: c.x.clone(), tangent: c.tangent.clone(), mode: c.mode().map(<[f64]>::to_vec), lambda: c.lambda() }
+}
+
+impl Runner<'_> {
+    /// Brackets the end of the branch between the current point and the
+    /// failed trial `bad` at `h_bad` (see the module docs).
+    pub(super) fn locate(&mut self, h_bad: f64, bad: Candidate) -> Located {
+        let tol = 0.25 * self.spec.fc_tolerance * self.control_scale();
+        let mut lo = self.here_anchor();
+        let mut lo_cand: Option<Candidate> = None;
+        let mut found: Vec<(f64, Candidate)> = Vec::new();
+        if bad.verdict == Verdict::Elsewhere {
+            found.push((h_bad, bad.clone()));
+        }
+        let mut fails = vec![Failure { h: h_bad, c: bad, from: 0.0 }];
+        let mut events = Vec::new();
+        let mut trials = 0;
+        let mut lambdas = self.branch_history();
+        lambdas.push((0.0, lo.lambda));
+        // regula falsi on lambda_min with the Illinois rule: an end kept
+        // twice in a row has its value halved
+        let mut lam_lo = lo.lambda;
+        let mut lam_hi = fails[0].c.lambda();
+        let mut kept: i8 = 0;
+        while fails[0].h - lo.h > tol && trials < MAX_TRIALS {
+            let (h_hi, w) = (fails[0].h, fails[0].h - lo.h);
+            let falsi = fails[0].c.verdict == Verdict::Unstable && lam_lo > 0.0 && lam_hi < 0.0;
+            let h = if falsi { (lo.h + w * lam_lo / (lam_lo - lam_hi)).clamp(lo.h + 0.02 * w, h_hi - 0.02 * w) } else { lo.h + 0.5 * w };
+            let c = self.trial(&lo, h);
+            trials += 1;
+            if c.verdict != Verdict::Continues {
+                if c.verdict == Verdict::Elsewhere {
+                    found.push((h, c.clone()));
+                }
+                lam_hi = if c.verdict == Verdict::Unstable { c.lambda() } else { f64::NAN };
+                if kept == 1 {
+                    lam_lo *= 0.5;
+                }
+                kept = 1;
+                fails.insert(0, Failure { h, c, from: lo.h });
+                continue;
+            }
+            lam_lo = c.lambda();
+            if kept == -1 {
+                lam_hi *= 0.5;
+            }
+            kept = -1;
+            lo = anchor(h, &c);
+            lambdas.push((h, c.lambda()));
+            lo_cand = Some(c);
+            // a verdict that may only say the step was long is tried again
+            // from an anchor at least four times as close
+            while fails[0].c.verdict != Verdict::Unstable && fails[0].h - lo.h < 0.25 * (fails[0].h - fails[0].from) {
+                let hf = fails[0].h;
+                let r = self.trial(&lo, hf);
+                trials += 1;
+                if r.verdict != Verdict::Continues {
+                    if r.verdict == Verdict::Elsewhere {
+                        found.push((hf, r.clone()));
+                    }
+                    lam_hi = if r.verdict == Verdict::Unstable { r.lambda() } else { f64::NAN };
+                    fails[0] = Failure { h: hf, c: r, from: lo.h };
+                    break;
+                }
+                fails.remove(0);
+                // one coexisting state reported per bracket
+                if events.is_empty() {
+                    if let Some((_, other)) = found.iter().find(|(hh, o)| *hh == hf && distance(&o.x, &r.x) > r.reach) {
+                        let dist = distance(&other.x, &r.x);
+                        events.push(self.branch_found(other, &r, dist));
+                    }
+                }
+                found.retain(|(hh, _)| *hh != hf);
+                if fails.is_empty() {
+                    return Located::Continues(r, events);
+                }
+                lam_lo = r.lambda();
+                lam_hi = fails[0].c.lambda();
+                kept = 0;
+                lo = anchor(hf, &r);
+                lambdas.push((hf, r.lambda()));
+                lo_cand = Some(r);
+            }
+        }
+        self.state.events.extend(events);
+        let hi = fails.remove(0);
+        Located::End(lo_cand, hi.c, Search { trials, lambdas, h_hi: hi.h, tangent: self.state.tangent.clone() })
+    }
+
+    /// The row before the current point on its branch, as (h, lambda_min)
+    /// with h < 0 its distance along the control.
+    fn branch_history(&self) -> Vec<(f64, f64)> {
+        let (k, rows) = (self.state.here_row, &self.state.rows);
+        match (self.state.before, k.checked_sub(1).map(|j| &rows[j])) {
+            (Some(b), Some(r)) if r.branch == rows[k].branch => {
+                let here = self.state.here;
+                let dist = match self.spec.control {
+                    Control::Force => (here.force - b.force).abs(),
+                    Control::Displacement => (here.z - b.z).abs(),
+                    Control::Arclength => (here.z - b.z).hypot((here.force - b.force) / self.state.f_scale.unwrap_or(1.0)),
+                };
+                vec![(-dist, r.lambda_min)]
+            }
+            _ => Vec::new(),
+        }
+    }
+
+    /// A `branch_found` event for `other`, a stable state at the same
+    /// control as `on` (the branch's own), `dist` from it; writes its snapshot.
+    fn branch_found(&mut self, other: &Candidate, on: &Candidate, dist: f64) -> Event {
+        let step = self.state.rows.len();
+        let stem = format!("branch_found_{step:06}_{}", self.state.events.iter().filter(|e| e.kind == "branch_found").count());
+        let row = self.row(other);
+        if let Err(e) = self.out.snapshot(&self.model, &other.x, &row, &stem) {
+            self.out.log(&format!("  could not write the snapshot of the state found: {e}"));
+        }
+        self.out.log(&format!("  another stable state at F = {} z = {}: {dist:.3} from the branch's own (snapshot {stem})", other.force, other.z));
+        Event::new("branch_found", other.force, other.z, step)
+            .with("distance", dist)
+            .with("energy", other.energy())
+            .with("energy_branch", on.energy())
+            .with("z_branch", on.z)
+            .with("force_branch", on.force)
+            .with("stretch", other.energies.stretch)
+            .with("bend", other.energies.bend)
+            .with("wavenumber", other.spectrum.wavenumber())
+            .with("snapshot", format!("snapshots/{stem}.snapshot.json"))
+    }
+
+    /// The located end of the branch: classified, reported, and left (see the module docs).
+    pub(super) fn end_of_branch(&mut self, lo: Option<Candidate>, hi: Candidate, search: Search) -> crate::error::Result<()> {
+        if let Some(lo) = lo {
+            // the last state of the branch is a row of the curve
+            self.accept(lo, Vec::new())?;
+            if self.state.finished.is_some() {
+                return Ok(());
+            }
+        }
+        let lo_row = self.state.rows[self.state.here_row].clone();
+        let lo_x = self.state.x.clone();
+        let lo_mode = self.state.mode.clone();
+        let free = problem(&self.model, &self.settings, &hi.target).free;
+        let on_branch = hi.verdict == Verdict::Unstable;
+        let critical_mode: Option<Vec<f64>> = if on_branch { hi.mode().map(<[f64]>::to_vec) } else { lo_mode.clone() };
+        let overlap = match (&critical_mode, search.tangent.as_ref().or(self.state.tangent.as_ref())) {
+            (Some(m), Some(t)) => trial::overlap(m, t, &free),
+            _ => f64::NAN,
+        };
+        let continuous = search.continuous();
+        let mechanism = if !continuous {
+            "discontinuous"
+        } else if overlap > 0.5 {
+            "fold"
+        } else if overlap.is_finite() {
+            "subcritical_bifurcation"
+        } else {
+            "unknown"
+        };
+        let wavenumber = critical_mode.as_ref().map_or(0, |m| self.rings.spectrum(m).wavenumber());
+        let (f_hi, z_hi) = match hi.target {
+            Target::Force(f) => (f, if on_branch { hi.z } else { f64::NAN }),
+            Target::Displacement(z) => (if on_branch { hi.force } else { f64::NAN }, z),
+            Target::Arclength { z0, tz, h, .. } => (if on_branch { hi.force } else { f64::NAN }, if on_branch { hi.z } else { z0 + h * tz }),
+        };
+        let (force, z) = match self.spec.control {
+            Control::Force => (0.5 * (lo_row.force + f_hi), lo_row.z),
+            Control::Displacement => (lo_row.force, 0.5 * (lo_row.z + z_hi)),
+            Control::Arclength => (lo_row.force, lo_row.z),
+        };
+        let mut crit = Critical {
+            kind: String::new(),
+            force,
+            z,
+            force_lo: lo_row.force,
+            force_hi: f_hi,
+            z_lo: lo_row.z,
+            z_hi,
+            lambda_lo: lo_row.lambda_min,
+            lambda_hi: if on_branch { hi.lambda() } else { f64::NAN },
+            mechanism: mechanism.into(),
+            overlap,
+            wavenumber,
+            bisections: search.trials,
+            branch: "none".into(),
+        };
+        let step = self.state.rows.len();
+        self.out.log(&format!(
+            "  the branch {} ends between F = {} z = {} (lambda_min {:.4e}) and F = {f_hi} z = {z_hi} ({}, lambda_min {:.4e}): {mechanism} (overlap {overlap:.3}), wavenumber {wavenumber}, {} trials",
+            self.state.branch,
+            lo_row.force,
+            lo_row.z,
+            lo_row.lambda_min,
+            hi.verdict.key(),
+            hi.lambda(),
+            search.trials
+        ));
+        // where the sheet snaps to: displacement control stands in for the hyperplane of arclength
+        let target = match hi.target {
+            Target::Arclength { .. } => Target::Displacement(z_hi),
+            t => t,
+        };
+        if self.state.branch == "symmetric" && self.state.symmetry_breaking.is_none() && on_branch && self.state.trace_back.is_none() {
+            let switched = self.switch_branch(hi.clone(), target, "symmetric");
+            let asym_before = lo_row.asymmetry;
+            crit.kind = "symmetry_breaking".into();
+            if continuous {
+                crit.mechanism = if distance(&switched.x, &hi.x) <= trial::travel(hi.reach, self.d) { "supercritical_bifurcation" } else { "subcritical_bifurcation" }.into();
+            }
+            crit.branch = if switched.saddle() { "none".into() } else { switched.branch.clone() };
+            if let Some(m) = &critical_mode {
+                self.out.mode(&self.model, &lo_x, m, &crit, "symmetry_breaking")?;
+            }
+            let ev = event_of(&crit, step)
+                .with("asymmetry_before", asym_before)
+                .with("asymmetry_after", switched.spectrum.asymmetry())
+                .with("wavenumber_after", switched.spectrum.wavenumber())
+                .with("mode_snapshot", "symmetry_breaking_mode.snapshot.json");
+            self.state.symmetry_breaking = Some(crit);
+            return self.accept(switched, vec![ev]);
+        }
+        // the branch ends: the sheet snaps to another state
+        let far = if on_branch { self.switch_branch(hi.clone(), target, &self.state.branch.clone()) } else { self.leave(&lo_x, lo_mode.as_deref(), target) };
+        if !far.converged() {
+            self.state.finished = Some(format!(
+                "the branch ends near F = {} z = {}, and no equilibrium was found beyond it: {} ({}); try another [minimize] method",
+                crit.force,
+                crit.z,
+                far.report.status.key(),
+                far.report.message
+            ));
+            self.state.failed = true;
+            return self.out.checkpoint(&self.state);
+        }
+        let tracing_back = self.state.trace_back.is_some();
+        let folded = |st: f64, be: f64| be > st;
+        let dcone = !tracing_back && self.state.dcone.is_none() && !folded(lo_row.stretch, lo_row.bend) && folded(far.energies.stretch, far.energies.bend);
+        // tracing the d-cone branch back: it ends where the sheet unfolds
+        let unfolds = tracing_back && !folded(far.energies.stretch, far.energies.bend);
+        crit.kind = if dcone {
+            "dcone"
+        } else if unfolds {
+            "dcone_end"
+        } else if !continuous {
+            "jump"
+        } else if mechanism == "fold" {
+            "limit_point"
+        } else {
+            "bifurcation"
+        }
+        .into();
+        let (snap_force, snap_z) = (crit.force, crit.z);
+        if dcone && self.spec.control != Control::Force {
+            // force control leaves the stretched branch at its largest force
+            if let Some(lim) = self.state.branch_limit.clone() {
+                crit.force = lim.force;
+                crit.z = lim.z;
+                crit.force_lo = lim.force_lo;
+                crit.force_hi = lim.force_hi;
+                crit.z_lo = lim.z_lo;
+                crit.z_hi = lim.z_hi;
+                crit.mechanism = "fold".into();
+            }
+        }
+        let mut far = far;
+        far.branch = if dcone {
+            "dcone".into()
+        } else {
+            self.state.branches += 1;
+            if tracing_back {
+                format!("dcone_back_{}", self.state.branches)
+            } else {
+                format!("branch_{}", self.state.branches)
+            }
+        };
+        crit.branch = far.branch.clone();
+        let mut ev = event_of(&crit, step)
+            .with("continuous", continuous)
+            .with("stretch_before", lo_row.stretch)
+            .with("bend_before", lo_row.bend)
+            .with("stretch_after", far.energies.stretch)
+            .with("bend_after", far.energies.bend)
+            .with("wavenumber_before", lo_row.wavenumber)
+            .with("wavenumber_after", far.spectrum.wavenumber())
+            .with("asymmetry_after", far.spectrum.asymmetry())
+            .with("snap_force", snap_force)
+            .with("snap_z", snap_z)
+            .with("snap_iterations", far.report.iterations)
+            .with("snap_distance", distance(&far.x, &lo_x));
+        ev = match self.spec.control {
+            Control::Force => ev.with("z_after", far.z),
+            _ => ev.with("force_after", far.force).with("z_after", far.z),
+        };
+        if dcone {
+            if let Some(m) = &critical_mode {
+                self.out.mode(&self.model, &lo_x, m, &crit, "dcone")?;
+                ev = ev.with("mode_snapshot", "dcone_mode.snapshot.json");
+            }
+            self.state.dcone = Some(crit.clone());
+            self.state.detector.dcone_seen = true;
+        }
+        if unfolds {
+            // the unfolded state is not a row: the run resumes on the d-cone branch
+            self.state.events.push(ev);
+            self.out.log(&format!("event dcone_end: F = {} z = {}", crit.force, crit.z));
+            return self.finish_trace_back(Some(crit));
+        }
+        let stretched_branch = self.state.branch.clone();
+        self.accept(far, vec![ev])?;
+        if dcone && self.spec.trace_back && self.state.finished.is_none() {
+            self.start_trace_back(stretched_branch)?;
+        }
+        Ok(())
+    }
+
+    /// Puts the forward run aside and follows the d-cone branch backwards.
+    fn start_trace_back(&mut self, stretched_branch: String) -> crate::error::Result<()> {
+        let s = &mut self.state;
+        s.trace_back = Some(Resume {
+            x: s.x.clone(),
+            here: s.here,
+            tangent: s.tangent.clone(),
+            slope: s.slope,
+            mode: s.mode.clone(),
+            h: s.h,
+            branch: s.branch.clone(),
+            row: s.here_row,
+            stretched_branch,
+        });
+        s.direction = -1.0;
+        s.h = self.spec.step;
+        s.branch = "dcone_back".into();
+        s.x_prev = None;
+        s.before = None;
+        self.out.log("tracing the d-cone branch back to where it ends");
+        self.out.checkpoint(&self.state)
+    }
+
+    /// Ends the trace-back (at the branch's located end, or without one):
+    /// the Maxwell point of the two branches, then the forward run resumes.
+    pub(super) fn finish_trace_back(&mut self, end: Option<Critical>) -> crate::error::Result<()> {
+        let Some(r) = self.state.trace_back.take() else { return Ok(()) };
+        let force_control = self.spec.control == Control::Force;
+        let sample = |row: &super::curve::Row| {
+            if force_control {
+                Sample { u: row.force, g: row.total - row.force * row.z, dg: -row.z }
+            } else {
+                Sample { u: row.z, g: row.total, dg: row.force }
+            }
+        };
+        let rows = &self.state.rows;
+        // each side as its segments (a branch label's consecutive rows): the
+        // stretched states before the d-cone, the d-cone branch traced back
+        let segments = |range: &[super::curve::Row], keep: &dyn Fn(&super::curve::Row) -> bool| -> Vec<Vec<Sample>> {
+            let mut out: Vec<Vec<Sample>> = Vec::new();
+            let mut label: Option<&str> = None;
+            for w in range.iter().filter(|w| keep(w)) {
+                if label != Some(w.branch.as_str()) {
+                    out.push(Vec::new());
+                    label = Some(w.branch.as_str());
+                }
+                out.last_mut().expect("segment").push(sample(w));
+            }
+            out
+        };
+        let stretched = segments(&rows[..r.row], &|w| w.stretch >= w.bend);
+        let mut folded = segments(&rows[r.row..], &|w| w.branch.starts_with("dcone_back"));
+        if let Some(first) = folded.first_mut() {
+            first.insert(0, sample(&rows[r.row]));
+        }
+        let step = rows.len() - 1;
+        match maxwell(&stretched, &folded) {
+            Some(c) => {
+                let ev = if force_control {
+                    Event::new("dcone_maxwell", c.u, -c.dg_a, step).with("z_stretched", -c.dg_a).with("z_dcone", -c.dg_b).with("energy", c.g)
+                } else {
+                    Event::new("dcone_maxwell", c.dg_a, c.u, step).with("force_stretched", c.dg_a).with("force_dcone", c.dg_b).with("energy", c.g)
+                };
+                self.out.log(&format!("event dcone_maxwell: F = {} z = {}", ev.force, ev.z));
+                self.state.events.push(ev.with("dcone_end_found", end.is_some()));
+            }
+            None => self.out.log("  the two branches' energies do not cross where both were traced: no Maxwell point"),
+        }
+        let s = &mut self.state;
+        s.x = r.x;
+        s.here = r.here;
+        s.here_row = r.row;
+        s.tangent = r.tangent;
+        s.slope = r.slope;
+        s.mode = r.mode;
+        s.h = r.h;
+        s.branch = r.branch;
+        s.direction = 1.0;
+        s.x_prev = None;
+        s.before = None;
+        self.out.log("resuming the forward run from the d-cone's snapped state");
+        self.out.checkpoint(&self.state)
+    }
+
+    /// Leaves the saddle `c` (see the module docs); the result is named
+    /// after how it was reached (`+mode`, `-mode`, `random`), or is `c`
+    /// itself when nothing left it.
+    pub(super) fn switch_branch(&mut self, c: Candidate, target: Target, _from: &str) -> Candidate {
+        let mut current = c.clone();
+        for round in 0..MAX_ROUNDS {
+            if !current.saddle() {
+                return current;
+            }
+            let Some(mode) = current.mode().map(<[f64]>::to_vec) else { break };
+            let x = current.x.clone();
+            let (next, _) = self.descend_both(&x, &mode, target, round);
+            match next {
+                Some(n) => current = n,
+                None => break,
+            }
+        }
+        if !current.saddle() && current.converged() {
+            return current;
+        }
+        // the last resort: a seeded random push
+        let p = problem(&self.model, &self.settings, &target);
+        let mut rng = SplitMix64::new(self.spec.seed ^ (self.state.rows.len() as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+        let eps = self.spec.perturbation;
+        let mut push: Vec<f64> = c.x.iter().map(|_| eps * rng.uniform_pm1()).collect();
+        p.project(&mut push);
+        let start: Vec<f64> = c.x.iter().zip(&push).map(|(x, d)| x + d).collect();
+        let t = self.evaluate(&start, target, "random", None);
+        self.out.log(&format!("  branch random: {} lambda_min {:.4e}", t.report.status.key(), t.lambda()));
+        if t.converged() && !t.saddle() {
+            return t;
+        }
+        self.out.log("  warning: no perturbation left the saddle; accepting it (status saddle)");
+        c
+    }
+
+    /// From `x`, descends along `+mode` and `-mode` (energies only), then
+    /// minimizes from the lower end first: the first minimum reached, else
+    /// the lowest saddle reached (to descend from again), else None.
+    fn descend_both(&mut self, x: &[f64], mode: &[f64], target: Target, round: usize) -> (Option<Candidate>, bool) {
+        let m = max_step(mode).max(1e-300);
+        let (scale, s_max) = (self.spec.perturbation / m, 2.0 / m);
+        let mut starts: Vec<(Vec<f64>, f64, &str)> = [(1.0, "+mode"), (-1.0, "-mode")]
+            .into_iter()
+            .map(|(sign, name)| {
+                let v: Vec<f64> = mode.iter().map(|m| sign * m).collect();
+                let (x, e) = descend_along(&mut self.model, &target, x, &v, scale, s_max);
+                (x, e, name)
+            })
+            .collect();
+        starts.sort_by(|a, b| a.1.total_cmp(&b.1));
+        let mut saddle: Option<Candidate> = None;
+        for (start, e_line, name) in starts {
+            let t = self.evaluate(&start, target, name, None);
+            self.out.log(&format!(
+                "  branch {name} (round {round}): descent to {e_line:.10e}, then {} energy {:.10e} lambda_min {:.4e} asymmetry {:.3e} ({} it)",
+                t.report.status.key(),
+                t.energy(),
+                t.lambda(),
+                t.spectrum.asymmetry(),
+                t.report.iterations
+            ));
+            if t.converged() && !t.saddle() {
+                return (Some(t), true);
+            }
+            if t.converged() && saddle.as_ref().is_none_or(|s| t.energy() < s.energy()) {
+                saddle = Some(t);
+            }
+        }
+        (saddle, false)
+    }
+
+    /// From the last stable state `x` of a branch that ended (no state of
+    /// it at `target`): along its critical mode, then directly.
+    fn leave(&mut self, x: &[f64], mode: Option<&[f64]>, target: Target) -> Candidate {
+        let mut x = x.to_vec();
+        if let Target::Displacement(z) = target {
+            let tz = 3 * self.model.tip() + 2;
+            x[tz] = self.settings.z_tip0 - z;
+        }
+        if let Some(mode) = mode {
+            let (c, minimum) = self.descend_both(&x, &mode.to_vec(), target, 0);
+            if let Some(c) = c {
+                return if minimum { c } else { self.switch_branch(c, target, "") };
+            }
+        }
+        let c = self.evaluate(&x, target, "snap", None);
+        self.out.log(&format!("  snap from the last stable state: {} lambda_min {:.4e} ({} it)", c.report.status.key(), c.lambda(), c.report.iterations));
+        if c.saddle() {
+            self.switch_branch(c, target, "")
+        } else {
+            c
+        }
+    }
+
+    /// A limit point of F(z) inside the accepted step to `h` (dF/dz changes
+    /// sign between the current point and `c`), by bisection on the sign of
+    /// dF/dz: the state of the extreme force found, and the point.
+    pub(super) fn locate_limit(&mut self, h: f64, c: &Candidate) -> Option<(Candidate, Critical)> {
+        let tol = 0.25 * self.spec.fc_tolerance * self.control_scale();
+        let s0 = self.state.slope;
+        let maximum = s0 > 0.0;
+        let here_row = self.state.rows[self.state.here_row].clone();
+        let mut lo = self.here_anchor();
+        let (mut lo_p, mut hi_p) = (Point { force: here_row.force, z: here_row.z }, Point { force: c.force, z: c.z });
+        let (mut b, mut trials) = (h, 0);
+        let mut best: Option<Candidate> = None;
+        while b - lo.h > tol && trials < MAX_TRIALS {
+            let m = 0.5 * (lo.h + b);
+            let t = self.trial(&lo, m);
+            trials += 1;
+            if t.verdict != Verdict::Continues || !t.slope.is_finite() {
+                break;
+            }
+            let better = best.as_ref().is_none_or(|bb| if maximum { t.force > bb.force } else { t.force < bb.force });
+            let p = Point { force: t.force, z: t.z };
+            if t.slope * s0 > 0.0 {
+                lo = anchor(m, &t);
+                lo_p = p;
+            } else {
+                b = m;
+                hi_p = p;
+            }
+            if better {
+                best = Some(t);
+            }
+        }
+        let best = best?;
+        let crit = Critical {
+            kind: "limit_point".into(),
+            force: best.force,
+            z: best.z,
+            force_lo: lo_p.force,
+            force_hi: hi_p.force,
+            z_lo: lo_p.z,
+            z_hi: hi_p.z,
+            lambda_lo: best.lambda(),
+            lambda_hi: f64::NAN,
+            mechanism: "fold".into(),
+            overlap: f64::NAN,
+            wavenumber: best.spectrum.wavenumber(),
+            bisections: trials,
+            branch: self.state.branch.clone(),
+        };
+        self.out.log(&format!("  limit point of F(z): F = {} z = {} ({trials} trials)", crit.force, crit.z));
+        Some((best, crit))
+    }
+}

@@ -1,0 +1,116 @@
+//! What a run remembers between steps (`checkpoint.json`): the current
+//! point of the continuation, the branch it follows, the rows and events so
+//! far, and the located instabilities.
+use super::curve::Row;
+use super::events::{Detector, Event};
+use crate::scene::Scene;
+use serde::{Deserialize, Serialize};
+
+pub const FORMAT: &str = "dcone-run-2";
+
+/// A point of the curve: the tip force and displacement.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq)]
+pub struct Point {
+    pub force: f64,
+    pub z: f64,
+}
+
+/// Everything needed to continue a run.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct RunState {
+    pub format: String,
+    pub scene: Scene,
+    /// The current equilibrium (where the next step starts) and its point.
+    pub x: Vec<f64>,
+    pub here: Point,
+    /// The equilibrium before it on the same branch (the secant predictor
+    /// of arclength control), and its point.
+    pub x_prev: Option<Vec<f64>>,
+    pub before: Option<Point>,
+    /// The branch's tangent at `x` (dx per unit of the control), when it
+    /// could be computed there ([`super::solve::tangent`]).
+    #[serde(default)]
+    pub tangent: Option<Vec<f64>>,
+    /// dF/dz along the branch at `x` (NaN when unknown).
+    #[serde(with = "crate::io::nan_as_null")]
+    pub slope: f64,
+    /// The lowest eigenvector at `x` (the critical mode where a branch ends there).
+    pub mode: Option<Vec<f64>>,
+    /// The row of `x` in `rows`.
+    pub here_row: usize,
+    /// The next step's size (always positive; see `direction`).
+    pub h: f64,
+    /// +1 while the control increases, -1 while a branch is traced back.
+    pub direction: f64,
+    /// Arclength control: the unit of F that makes it comparable to z.
+    pub f_scale: Option<f64>,
+    /// The branch being followed (the `branch` column).
+    pub branch: String,
+    /// Branches entered so far (names the next one).
+    pub branches: usize,
+    /// The largest force of the current branch where dF/dz changed sign
+    /// (a located `limit_point`), for the d-cone of displacement control.
+    pub branch_limit: Option<Critical>,
+    pub rows: Vec<Row>,
+    pub events: Vec<Event>,
+    pub detector: Detector,
+    /// Why the run ended (None while it runs).
+    pub finished: Option<String>,
+    /// True when it ended because a step failed at the smallest step size.
+    pub failed: bool,
+    /// The first loss of stability of the axisymmetric branch.
+    pub symmetry_breaking: Option<Critical>,
+    /// The paper's d-cone: where the stretched branch ends.
+    pub dcone: Option<Critical>,
+    /// While the d-cone branch is traced back: where the forward run resumes.
+    pub trace_back: Option<Resume>,
+}
+
+/// The forward continuation from the d-cone's snapped state, put aside
+/// while the d-cone branch is traced back to its end.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Resume {
+    pub x: Vec<f64>,
+    pub here: Point,
+    pub tangent: Option<Vec<f64>>,
+    #[serde(with = "crate::io::nan_as_null")]
+    pub slope: f64,
+    pub mode: Option<Vec<f64>>,
+    pub h: f64,
+    pub branch: String,
+    /// Row of the snapped state (the first of the d-cone branch).
+    pub row: usize,
+    /// The branch that ended at the d-cone (for the Maxwell point).
+    pub stretched_branch: String,
+}
+
+/// A located loss of stability (or limit point): the bracket and what it is.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct Critical {
+    /// `symmetry_breaking`, `dcone`, `limit_point`, `bifurcation`, `dcone_end`.
+    pub kind: String,
+    pub force: f64,
+    pub z: f64,
+    /// Last stable and first unstable points of the bracket.
+    pub force_lo: f64,
+    pub force_hi: f64,
+    pub z_lo: f64,
+    pub z_hi: f64,
+    #[serde(with = "crate::io::nan_as_null")]
+    pub lambda_lo: f64,
+    #[serde(with = "crate::io::nan_as_null")]
+    pub lambda_hi: f64,
+    /// `symmetry_breaking`, `fold` (a limit point: the critical mode along
+    /// the branch's tangent) or `subcritical_bifurcation` (a crossing whose
+    /// mode is orthogonal to it).
+    pub mechanism: String,
+    /// |cos| of the angle between the critical mode and the branch's tangent.
+    #[serde(with = "crate::io::nan_as_null")]
+    pub overlap: f64,
+    /// Dominant azimuthal wavenumber of the critical mode's z component.
+    pub wavenumber: usize,
+    /// Trials that located it.
+    pub bisections: usize,
+    /// How the branch was left: `+mode`, `-mode`, `random`, `snap`, or `none`.
+    pub branch: String,
+}

@@ -1,0 +1,176 @@
+//! One trial equilibrium of the continuation and its verdict: did the step
+//! follow the branch it started from?
+//!
+//! A step from the current equilibrium is predicted along the branch's
+//! tangent and minimized from there. On the branch the correction is of
+//! second order in the step while the prediction is of first order, so the
+//! equilibrium is accepted as the continuation only when it lies within
+//! `reach = max(ρ · predicted motion, floor)` of the prediction (largest
+//! per-vertex distance; `ρ` = [`REACH_RATIO`], floor [`REACH_FLOOR`] d). A
+//! minimum farther away is another state (`Elsewhere`); a minimization
+//! that wanders beyond [`TRAVEL_FACTOR`] reaches is stopped (`Departed`)
+//! rather than converged, so that a step across the end of a branch costs a
+//! few iterations, not a snap.
+use super::azimuthal::Spectrum;
+use crate::minimize::{Report, Termination};
+use crate::model::Energies;
+use crate::stability::Stability;
+
+/// The correction may be this fraction of the predicted motion.
+pub const REACH_RATIO: f64 = 0.5;
+/// ... or at least this many lattice spacings.
+pub const REACH_FLOOR: f64 = 0.1;
+/// A trial's minimization stops once it is this many reaches from its start.
+pub const TRAVEL_FACTOR: f64 = 4.0;
+/// ... and it may always travel this many lattice spacings.
+pub const TRAVEL_FLOOR: f64 = 0.5;
+/// A step is shortened so that its tangent predicts no vertex to move more
+/// than this many lattice spacings.
+pub const MAX_PREDICTED: f64 = 0.5;
+/// A trial that needs more Newton iterations than this did not follow its branch smoothly.
+pub const MAX_ITERATIONS: usize = 30;
+
+/// How a trial step ended.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum Verdict {
+    /// A minimum near the prediction: the branch continues.
+    Continues,
+    /// A saddle near the prediction: the branch lost stability inside the step.
+    Unstable,
+    /// A minimum far from the prediction: another state, not the continuation.
+    Elsewhere,
+    /// The minimization left the prediction's neighbourhood (or converged
+    /// to a far saddle): no state of the branch was found.
+    Departed,
+    /// The minimizer failed (iteration or time limit, non-finite, ...).
+    Failed,
+}
+
+impl Verdict {
+    /// Continues, or lost stability on the branch: the branch was found at the trial's control.
+    pub fn on_branch(self) -> bool {
+        matches!(self, Verdict::Continues | Verdict::Unstable)
+    }
+    pub fn key(self) -> &'static str {
+        match self {
+            Verdict::Continues => "continues",
+            Verdict::Unstable => "unstable",
+            Verdict::Elsewhere => "elsewhere",
+            Verdict::Departed => "departed",
+            Verdict::Failed => "failed",
+        }
+    }
+}
+
+/// An equilibrium (or a failed attempt at one) with everything a row needs.
+#[derive(Clone)]
+pub struct Candidate {
+    /// What the trial prescribed.
+    pub target: super::solve::Target,
+    pub x: Vec<f64>,
+    pub force: f64,
+    pub z: f64,
+    pub report: Report,
+    pub energies: Energies,
+    pub stability: Option<Stability>,
+    pub spectrum: Spectrum,
+    pub branch: String,
+    /// The branch's tangent at `x` (dx per unit of the control).
+    pub tangent: Option<Vec<f64>>,
+    /// dF/dz along the branch at `x` (NaN when unknown).
+    pub slope: f64,
+    /// Largest per-vertex distance from the prediction (the minimizer's start).
+    pub moved: f64,
+    /// The distance within which it counts as the continuation.
+    pub reach: f64,
+    pub verdict: Verdict,
+}
+
+impl Candidate {
+    pub fn converged(&self) -> bool {
+        self.report.status == Termination::Converged
+    }
+    pub fn saddle(&self) -> bool {
+        self.stability.as_ref().is_some_and(|s| s.is_saddle(1e-8))
+    }
+    pub fn lambda(&self) -> f64 {
+        self.stability.as_ref().map_or(f64::NAN, |s| s.lambda_min)
+    }
+    pub fn mode(&self) -> Option<&[f64]> {
+        self.stability.as_ref().map(|s| s.mode.as_slice()).filter(|m| !m.is_empty())
+    }
+    /// The energy the control minimizes (the load's potential included under force control).
+    pub fn energy(&self) -> f64 {
+        self.report.energy
+    }
+}
+
+/// The reach of a trial whose prediction moved `predicted` (sigma), lattice spacing `d`.
+pub fn reach(predicted: f64, d: f64) -> f64 {
+    (REACH_RATIO * predicted).max(REACH_FLOOR * d)
+}
+
+/// How far a trial's minimization may wander before it is stopped.
+pub fn travel(reach: f64, d: f64) -> f64 {
+    (TRAVEL_FACTOR * reach).max(TRAVEL_FLOOR * d)
+}
+
+/// The verdict on a finished trial.
+pub fn verdict(status: Termination, moved: f64, reach: f64, saddle: bool) -> Verdict {
+    match status {
+        Termination::Converged if moved <= reach => {
+            if saddle {
+                Verdict::Unstable
+            } else {
+                Verdict::Continues
+            }
+        }
+        Termination::Converged if saddle => Verdict::Departed,
+        Termination::Converged => Verdict::Elsewhere,
+        Termination::Departed => Verdict::Departed,
+        _ => Verdict::Failed,
+    }
+}
+
+/// |cos| of the angle between `mode` and `tangent` on the coordinates where
+/// `free` is true (NaN when either vanishes there).
+pub fn overlap(mode: &[f64], tangent: &[f64], free: &[bool]) -> f64 {
+    let (mut mt, mut mm, mut tt) = (0.0, 0.0, 0.0);
+    for ((m, t), &f) in mode.iter().zip(tangent).zip(free) {
+        if f {
+            mt += m * t;
+            mm += m * m;
+            tt += t * t;
+        }
+    }
+    if mm > 0.0 && tt > 0.0 {
+        mt.abs() / (mm * tt).sqrt()
+    } else {
+        f64::NAN
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn verdicts() {
+        use Termination::*;
+        assert_eq!(verdict(Converged, 0.01, 0.1, false), Verdict::Continues);
+        assert_eq!(verdict(Converged, 0.01, 0.1, true), Verdict::Unstable);
+        assert_eq!(verdict(Converged, 0.5, 0.1, false), Verdict::Elsewhere);
+        assert_eq!(verdict(Converged, 0.5, 0.1, true), Verdict::Departed);
+        assert_eq!(verdict(Departed, 0.5, 0.1, false), Verdict::Departed);
+        assert_eq!(verdict(MaxIterations, 0.0, 0.1, false), Verdict::Failed);
+        assert!((reach(1.0, 1.0) - 0.5).abs() < 1e-15 && (reach(0.0, 1.0) - 0.1).abs() < 1e-15);
+    }
+
+    #[test]
+    fn overlap_ignores_held_coordinates() {
+        let free = [true, true, false];
+        assert!((overlap(&[1.0, 0.0, 5.0], &[2.0, 0.0, -7.0], &free) - 1.0).abs() < 1e-15);
+        assert!(overlap(&[1.0, 0.0, 0.0], &[0.0, 3.0, 1.0], &free).abs() < 1e-15);
+        assert!(overlap(&[0.0, 0.0, 1.0], &[1.0, 0.0, 0.0], &free).is_nan());
+    }
+}

@@ -1,0 +1,194 @@
+//! The paper's d-cone on the quickstart sheet (R = 20, R_h = 5): the
+//! symmetry breaking and the d-cone located by force, displacement and
+//! arclength control at one F_c, the snap into the bending-dominated fold,
+//! the hysteresis (the fold branch traced back to its end, the Maxwell
+//! point), and the classification of losses of stability (a fold on the
+//! truss, a branch point on the six-fold-symmetric sheet, a sign change of
+//! lambda_min on the paper's 1120-vertex ring).
+use dcone::continuation::{Critical, RunState};
+use dcone::scene::{build_model, Scene};
+use std::path::PathBuf;
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("dcone-dc-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn problem_text(name: &str) -> String {
+    std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("problems").join(name)).unwrap()
+}
+
+/// A scene of `problems/` with its [run] replaced by `run`.
+fn with_run(name: &str, run: &str) -> Scene {
+    let text = problem_text(name);
+    let head = &text[..text.find("[run]").unwrap()];
+    Scene::from_toml(&format!("{head}[run]\n{run}\n")).unwrap()
+}
+
+fn run(scene: &Scene, name: &str) -> RunState {
+    let s = dcone::continuation::run(scene.clone(), build_model(scene), &tmp(name), None, false, false).unwrap();
+    assert!(!s.failed, "{name}: {:?}", s.finished);
+    s
+}
+
+fn events<'a>(s: &'a RunState, kind: &str) -> Vec<&'a dcone::continuation::events::Event> {
+    s.events.iter().filter(|e| e.kind == kind).collect()
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs()
+}
+
+fn detail(e: &dcone::continuation::events::Event, key: &str) -> f64 {
+    e.details[key].as_f64().unwrap_or_else(|| panic!("{} lacks {key}: {:?}", e.kind, e.details))
+}
+
+#[test]
+fn force_displacement_and_arclength_control_find_one_dcone() {
+    let force = run(&with_run("quickstart.toml", "control = \"force\"\nstart = 100.0\nstep = 500.0\nmax_step = 4000.0\nmax_force = 110000.0\ntrace_back = false"), "force");
+    let disp = run(&with_run("quickstart.toml", "control = \"displacement\"\nstart = 0.2\nstep = 0.1\nmax_step = 0.4\nmax_z = 2.0\ntrace_back = false"), "displacement");
+    let arc = run(&with_run("quickstart.toml", "control = \"arclength\"\nstart = 100.0\nstep = 0.1\nmax_step = 0.4\nmax_z = 2.0\ntrace_back = false"), "arclength");
+    let sb = |s: &RunState| s.symmetry_breaking.clone().expect("a symmetry breaking");
+    let dc = |s: &RunState| -> Critical { s.dcone.clone().expect("a d-cone") };
+    let (sf, sd, sa) = (sb(&force), sb(&disp), sb(&arc));
+    let (df, dd, da) = (dc(&force), dc(&disp), dc(&arc));
+    eprintln!("symmetry breaking F: {} {} {}; d-cone F_c: {} {} {} (z_c {} {} {})", sf.force, sd.force, sa.force, df.force, dd.force, da.force, df.z, dd.z, da.z);
+    // the symmetry breaking: a sign change of lambda_min, wavenumber 2, F ~ 2848
+    for s in [&sf, &sd, &sa] {
+        assert!(s.lambda_lo > 0.0 && s.lambda_hi < 0.0, "{s:?}");
+        assert_eq!(s.wavenumber, 2, "{s:?}");
+        assert!(rel(s.force, sf.force) < 1e-3, "symmetry breaking at {} vs {} (force control)", s.force, sf.force);
+    }
+    assert!(rel(sf.force, 2847.6) < 1e-3, "{}", sf.force);
+    assert!((sf.force_hi - sf.force_lo) <= 1e-3 * sf.force);
+    // the d-cone: one F_c for the three controls, located to 1e-3
+    assert!((df.force_hi - df.force_lo) <= 1e-3 * df.force, "{df:?}");
+    assert!(dd.z_hi - dd.z_lo <= 1e-3 * dd.z, "{dd:?}");
+    for d in [&dd, &da] {
+        assert!(rel(d.force, df.force) < 1e-3, "F_c {} vs {} (force control)", d.force, df.force);
+        assert!((d.z - df.z).abs() < 1e-2, "z_c {} vs {}", d.z, df.z);
+    }
+    assert!(df.force > 5.0 * sf.force, "the d-cone comes long after the symmetry breaking");
+    // it is the snap from a stretching- into a bending-dominated state
+    for s in [&force, &disp, &arc] {
+        let e = events(s, "dcone");
+        assert_eq!(e.len(), 1, "{:?}", s.events);
+        let e = e[0];
+        assert!(detail(e, "stretch_before") > detail(e, "bend_before"), "{:?}", e.details);
+        assert!(detail(e, "bend_after") > detail(e, "stretch_after"), "{:?}", e.details);
+        assert!(["fold", "subcritical_bifurcation", "discontinuous"].contains(&e.details["mechanism"].as_str().unwrap()));
+        // the rows before it never left the stretched state, the rows after never return
+        let k = e.step;
+        assert!(s.rows[..k].iter().all(|r| r.stretch > r.bend));
+        assert!(s.rows[k].bend > s.rows[k].stretch && s.rows[k].branch == "dcone");
+    }
+    // force control: the tip jumps to the far equilibrium at F_c (the plateau) and goes on from it
+    let e = events(&force, "dcone")[0];
+    assert!(detail(e, "z_after") > df.z + 2.0, "{:?}", e.details);
+    assert!(force.rows.last().unwrap().force >= 110000.0 - 1e-6);
+    // displacement control: the force drops at z_c
+    let e = events(&disp, "dcone")[0];
+    assert!(detail(e, "force_after") < 0.8 * dd.force, "{:?}", e.details);
+}
+
+#[test]
+fn the_dcone_branch_is_traced_back_to_its_end_and_its_maxwell_point() {
+    let text = problem_text("hysteresis.toml").replace("max_z = 2.6", "max_z = 2.0");
+    let scene = Scene::from_toml(&text).unwrap();
+    let s = run(&scene, "hysteresis");
+    let dc = s.dcone.clone().expect("a d-cone");
+    let end = events(&s, "dcone_end");
+    let maxwell = events(&s, "dcone_maxwell");
+    assert_eq!((end.len(), maxwell.len()), (1, 1), "{:?}", s.events);
+    let (end, maxwell) = (end[0], maxwell[0]);
+    eprintln!("d-cone z_c {} F_c {}; end z {} F {}; Maxwell z {} F {}", dc.z, dc.force, end.z, end.force, maxwell.z, maxwell.force);
+    // the window of coexistence: the fold branch ends below z_c, the Maxwell point lies inside
+    assert!(end.z < dc.z - 0.1, "the fold branch must reach back below z_c");
+    assert!(end.z < maxwell.z && maxwell.z < dc.z, "Maxwell point {} outside ({}, {})", maxwell.z, end.z, dc.z);
+    // the traced-back rows: decreasing z, bending-dominated, stable
+    let back: Vec<_> = s.rows.iter().filter(|r| r.branch.starts_with("dcone_back")).collect();
+    assert!(back.len() >= 3, "{} rows traced back", back.len());
+    assert!(back.windows(2).all(|w| w[1].z < w[0].z || w[1].branch != w[0].branch));
+    assert!(back.iter().all(|r| r.bend > r.stretch && r.status == "minimum"));
+    // the run went on forward from the fold to max_z
+    let last = s.rows.last().unwrap();
+    assert!(last.z >= 2.0 - 1e-9 && last.bend > last.stretch, "{last:?}");
+    // at the Maxwell point the energies of the two branches are equal: check against the rows
+    let e_at = |branch: &dyn Fn(&str) -> bool, z: f64| {
+        let pts: Vec<_> = s.rows.iter().filter(|r| branch(&r.branch)).map(|r| (r.z, r.total)).collect();
+        let below = pts.iter().filter(|p| p.0 <= z).max_by(|a, b| a.0.total_cmp(&b.0)).unwrap();
+        let above = pts.iter().filter(|p| p.0 >= z).min_by(|a, b| a.0.total_cmp(&b.0)).unwrap();
+        below.1 + (above.1 - below.1) * (z - below.0) / (above.0 - below.0).max(1e-300)
+    };
+    let stretched = e_at(&|b: &str| b != "dcone" && !b.starts_with("dcone_back"), maxwell.z);
+    let folded = e_at(&|b: &str| b.starts_with("dcone_back"), maxwell.z);
+    assert!(rel(stretched, folded) < 2e-2, "energies at the Maxwell point: {stretched} vs {folded}");
+}
+
+#[test]
+fn on_the_paper_ring_the_symmetry_breaking_is_where_lambda_changes_sign() {
+    // 1120 ring vertices keep only a two-fold symmetry: no asymmetry jump may
+    // count as an instability; lambda_min crosses zero between F = 2750 and 2950
+    let s = run(&with_run("ring1120_r20.toml", "control = \"force\"\nstart = 100.0\nstep = 250.0\nmax_step = 1000.0\nmax_force = 3200.0"), "ring1120");
+    let sb = s.symmetry_breaking.clone().expect("a symmetry breaking");
+    eprintln!("{sb:?}");
+    assert!(sb.lambda_lo > 0.0 && sb.lambda_hi < 0.0, "{sb:?}");
+    assert!(sb.force > 2750.0 && sb.force < 2950.0, "{}", sb.force);
+    assert!((sb.force_hi - sb.force_lo) <= 1e-3 * sb.force);
+    // every row before it was stable
+    assert!(s.rows.iter().filter(|r| r.force < sb.force_lo).all(|r| r.lambda_min > 0.0));
+}
+
+#[test]
+fn a_branch_point_and_a_fold_are_told_apart() {
+    // the six-fold-symmetric sheet: the critical mode (wavenumber 4) is orthogonal to the axisymmetric tangent
+    let s = run(&with_run("sixfold_r20.toml", "control = \"force\"\nstart = 100.0\nstep = 250.0\nmax_step = 1000.0\nmax_force = 2600.0"), "sixfold");
+    let sb = s.symmetry_breaking.clone().expect("a symmetry breaking");
+    assert!(sb.overlap < 0.1, "{sb:?}");
+    assert_eq!(sb.mechanism, "supercritical_bifurcation");
+    assert!(rel(sb.force, 2434.619) < 1e-3, "{}", sb.force);
+    // the truss (tests/continuation.rs) snaps at a fold: its mode is the tangent
+    let (w_c, f_c) = truss::limit();
+    let t = truss::run("control = \"force\"\nstart = 0.1\nstep = 0.1\nmax_force = 1.5\nmax_dz = 0.05", "truss-classify");
+    let lp = events(&t, "limit_point");
+    assert_eq!(lp.len(), 1, "{:?}", t.events);
+    assert_eq!(lp[0].details["mechanism"], "fold");
+    assert!(detail(lp[0], "overlap") > 0.9, "{:?}", lp[0].details);
+    assert!(rel(lp[0].force, f_c) < 1e-3, "{} vs {f_c}", lp[0].force);
+    assert!((lp[0].z - (truss::H - w_c)).abs() < 2e-2);
+}
+
+/// The von Mises truss of tests/continuation.rs.
+mod truss {
+    use dcone::continuation::RunState;
+    use dcone::energy::load::Load;
+    use dcone::energy::stretch::Stretch;
+    use dcone::mesh::{Mesh, Topology};
+    use dcone::scene::Scene;
+    use dcone::Model;
+
+    pub const A: f64 = 1.0;
+    pub const H: f64 = 0.3;
+    pub const K: f64 = 100.0;
+
+    fn model() -> Model {
+        let positions = vec![0.0, 0.0, H, A, 0.0, 0.0, -A, 0.0, 0.0];
+        let bonds = vec![[0, 1], [0, 2]];
+        let l0 = A.hypot(H);
+        let topology = Topology { n_vertices: 3, triangles: Vec::new(), bonds: bonds.clone(), hinges: Vec::new() };
+        let mesh = Mesh { positions, topology, rest_lengths: vec![l0; 2], tip: 0, ids: vec![1, 2, 3] };
+        Model { mesh, terms: vec![Box::new(Stretch::new(3, &bonds, &[l0, l0], K))], load: Load { force: 0.0, tip: 0 }, ring: Vec::new(), held: vec![3, 4, 5, 6, 7, 8] }
+    }
+
+    pub fn limit() -> (f64, f64) {
+        let l = (A.hypot(H) * A * A).cbrt();
+        let w = (l * l - A * A).sqrt();
+        (w, 2.0 * K * w * (A.hypot(H) / l - 1.0))
+    }
+
+    pub fn run(run: &str, name: &str) -> RunState {
+        let scene = Scene::from_toml(&format!("[sheet]\nradius = 2.0\nspacing = 1.0\n[run]\n{run}\n")).unwrap();
+        dcone::continuation::run(scene, model(), &super::tmp(name), None, false, false).unwrap()
+    }
+}
