@@ -7,17 +7,13 @@ pub enum Error {
     #[error("invalid value for `{field}`: {value} (allowed: {allowed})")]
     InvalidParameter { field: String, value: String, allowed: String },
     /// A file that could not be read or written.
-    #[error("{path}: {source}")]
-    Io {
-        path: PathBuf,
-        #[source]
-        source: std::io::Error,
-    },
+    #[error("{path}: {cause}")]
+    Io { path: PathBuf, cause: std::io::Error },
     /// A scene file that is not valid TOML or has unknown or mistyped keys.
     #[error("scene {path}: {message}")]
     Scene { path: PathBuf, message: String },
     /// A malformed LAMMPS data file.
-    #[error("LAMMPS data file {path}, line {line}: {message}")]
+    #[error("LAMMPS data file {path}, {}: {message}", if *line == 0 { "header".to_string() } else { format!("line {line}") })]
     LammpsData { path: PathBuf, line: usize, message: String },
     /// Positions that are not finite numbers.
     #[error("non-finite coordinate {value} at vertex {vertex} (id {id}), component {component}")]
@@ -37,6 +33,6 @@ impl Error {
         Error::InvalidParameter { field: field.to_string(), value: value.to_string(), allowed: allowed.into() }
     }
     pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
-        Error::Io { path: path.into(), source }
+        Error::Io { path: path.into(), cause: source }
     }
 }

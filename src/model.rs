@@ -6,6 +6,10 @@ use crate::mesh::Mesh;
 use faer::sparse::SparseColMat;
 use serde::Serialize;
 
+/// Vertices closer than this (sigma) make a start that is rejected
+/// ([`Model::check_start`]): the WCA there is above 1e13 epsilon.
+pub const MIN_SEPARATION: f64 = 0.1;
+
 /// The total energy of the sheet as a function of its `3 n` coordinates.
 pub struct Model {
     pub mesh: Mesh,
@@ -99,6 +103,97 @@ impl Model {
     /// [`crate::contact::FRACTION`] of its distance: 1 when the step is safe whole.
     pub fn advance(&self, x: &[f64], d: &[f64]) -> f64 {
         self.terms.iter().map(|t| t.advance(x, d, crate::contact::FRACTION)).fold(1.0, f64::min)
+    }
+
+    /// The first term whose energy or gradient is not finite at `x`, and the
+    /// first vertex (id) with a non-finite gradient of it (None: all finite).
+    pub fn first_non_finite(&self, x: &[f64]) -> Option<(TermKind, Option<usize>)> {
+        let mut g = vec![0.0; x.len()];
+        for t in &self.terms {
+            g.iter_mut().for_each(|v| *v = 0.0);
+            let e = t.energy_gradient(x, &mut g);
+            let vertex = g.iter().position(|v| !v.is_finite()).map(|k| self.mesh.ids.get(k / 3).copied().unwrap_or(k / 3 + 1));
+            if !e.is_finite() || vertex.is_some() {
+                return Some((t.kind(), vertex));
+            }
+        }
+        None
+    }
+
+    /// A sentence naming the first non-finite term at `x`, for messages.
+    pub fn describe_non_finite(&self, x: &[f64]) -> String {
+        match self.first_non_finite(x) {
+            Some((k, Some(id))) => format!("the {} term is not finite (first at vertex id {id})", k.key()),
+            Some((k, None)) => format!("the {} energy is not finite", k.key()),
+            None => "every term is finite here".into(),
+        }
+    }
+
+    /// Rejects a start that no minimizer can work from: non-finite
+    /// coordinates, two non-bonded sheet vertices (or a sheet vertex and a
+    /// ring vertex) closer than [`MIN_SEPARATION`] sigma, or a degenerate
+    /// triangle (an edge shorter than that, or no area), naming them by id.
+    pub fn check_start(&self, x: &[f64]) -> Result<()> {
+        self.check_finite(x)?;
+        let id = |i: usize| self.mesh.ids.get(i).copied().unwrap_or(i + 1);
+        let p = |i: usize| [x[3 * i], x[3 * i + 1], x[3 * i + 2]];
+        let sub = |a: [f64; 3], b: [f64; 3]| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+        let len = |v: [f64; 3]| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+        for t in &self.mesh.topology.triangles {
+            let (a, b, c) = (p(t[0]), p(t[1]), p(t[2]));
+            let (u, v) = (sub(b, a), sub(c, a));
+            let area = 0.5 * len([u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]]);
+            let shortest = len(u).min(len(v)).min(len(sub(c, b)));
+            if shortest < MIN_SEPARATION || !(area > 1e-6 * shortest * shortest) {
+                return Err(Error::invalid(
+                    "start",
+                    format!("triangle of vertex ids {} {} {} (shortest edge {shortest:.3e}, area {area:.3e})", id(t[0]), id(t[1]), id(t[2])),
+                    format!("triangles with edges of at least {MIN_SEPARATION} sigma and a nonzero area"),
+                ));
+            }
+        }
+        let n = x.len() / 3;
+        let bonded = |i: usize, j: usize| self.mesh.topology.bonds.iter().any(|b| (b[0] == i && b[1] == j) || (b[0] == j && b[1] == i));
+        let grid = crate::neighbor::cells::CellGrid::new(x, MIN_SEPARATION);
+        for i in 0..n {
+            let mut close: Option<(usize, f64)> = None;
+            grid.for_each_near(p(i), |j| {
+                if close.is_none() && j > i {
+                    let r = len(sub(p(i), p(j)));
+                    if r < MIN_SEPARATION && !bonded(i, j) {
+                        close = Some((j, r));
+                    }
+                }
+            });
+            if let Some((j, r)) = close {
+                return Err(Error::invalid(
+                    "start",
+                    format!("vertices with ids {} and {} are {r:.3e} sigma apart", id(i), id(j)),
+                    format!("non-bonded sheet vertices at least {MIN_SEPARATION} sigma apart"),
+                ));
+            }
+        }
+        if !self.ring.is_empty() {
+            let flat: Vec<f64> = self.ring.iter().flatten().copied().collect();
+            let ring = crate::neighbor::cells::CellGrid::new(&flat, MIN_SEPARATION);
+            for i in 0..n {
+                let mut close: Option<(usize, f64)> = None;
+                ring.for_each_near(p(i), |k| {
+                    let r = len(sub(p(i), self.ring[k]));
+                    if close.is_none() && r < MIN_SEPARATION {
+                        close = Some((k, r));
+                    }
+                });
+                if let Some((k, r)) = close {
+                    return Err(Error::invalid(
+                        "start",
+                        format!("sheet vertex id {} is {r:.3e} sigma from ring vertex {k}", id(i)),
+                        format!("sheet vertices at least {MIN_SEPARATION} sigma from the ring"),
+                    ));
+                }
+            }
+        }
+        Ok(())
     }
 
     /// Err when the sheet at `x` passes through itself (two triangles that

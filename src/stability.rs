@@ -128,17 +128,21 @@ pub fn analyze_factored(p: &Problem, x: &[f64], all: bool) -> Result<(Stability,
         return Err("no free coordinates".into());
     }
     let h = p.hessian(x);
+    if h.val().iter().any(|v| !v.is_finite()) {
+        return Err(format!("the Hessian is not finite: {}", p.model.describe_non_finite(x)));
+    }
     let n = x.len();
     let mut chol = Cholesky::default();
     let diag = diagonal_scale(&h);
     let mut shift = 0.0;
-    loop {
+    // 1e-6 diag * 4^15 = 1.07e3 diag: a bounded schedule
+    for tries in 0.. {
         p.count_factorization();
         if chol.factor(&h, shift, x) {
             break;
         }
         shift = if shift == 0.0 { 1e-6 * diag.max(1e-300) } else { 4.0 * shift };
-        if shift > 1e3 * diag {
+        if tries >= 16 || !(shift <= 1e3 * diag) {
             return Err(format!("the Hessian did not become positive definite with shifts up to {shift:e}"));
         }
     }

@@ -141,9 +141,12 @@ fn the_symmetry_breaking_matches_where_perturbed_force_stepping_leaves_the_symme
     assert!(crit.lambda_lo > 0.0 && crit.lambda_hi < 0.0, "{crit:?}");
     assert_ne!(crit.branch, "none");
     assert_eq!(dc[0].force, crit.force);
-    // the branch switch broke the symmetry: asymmetry from ~1e-4 to the mode's
-    let after = dc[0].details["asymmetry_after"].as_f64().unwrap();
-    assert!(after > 1e-2, "{after}");
+    // the branch switch broke the symmetry: past it the asymmetry grows from
+    // the lattice's ~1e-4 (continuously: a supercritical bifurcation)
+    let before = dc[0].details["asymmetry_before"].as_f64().unwrap();
+    let last = s.rows.last().unwrap();
+    assert!(last.asymmetry > 1e-2 && last.asymmetry > 30.0 * before && last.branch != "symmetric", "{before} -> {last:?}");
+    assert_eq!(crit.mechanism, "supercritical_bifurcation");
     // displacement control finds the same critical point
     let zc = sixfold_with("control = \"displacement\"\nstart = 0.15\nstep = 0.05\nmax_step = 0.2\nmax_z = 0.8");
     let sd = dcone::continuation::run(zc.clone(), build_model(&zc), &tmp("qs-dcone-z"), None, false, false).unwrap();

@@ -48,6 +48,7 @@ fn time_ms(repeat: usize, mut f: impl FnMut()) -> f64 {
 
 pub fn run_eval(a: BenchEvalArgs) -> anyhow::Result<()> {
     let (scene, model, x) = load_model(&a.config.scene, a.config.lammps_data.as_deref(), a.config.force)?;
+    model.check_start(&x)?;
     let n = x.len();
     let mut g = vec![0.0; n];
     let mut out = vec![0.0; n];
@@ -101,8 +102,26 @@ pub fn run_eval(a: BenchEvalArgs) -> anyhow::Result<()> {
         let parts: Vec<String> = r.terms_ms.iter().map(|(k, v)| format!("{k} {v:.3} ms")).collect();
         println!("energy+gradient per term: {}", parts.join(", "));
         if let (Some(l), Some(s)) = (r.lammps_ms, r.speedup_vs_lammps) {
-            println!("LAMMPS force evaluation {l:.3} ms per step: dcone is {s:.2}x faster");
+            println!("LAMMPS force evaluation {l:.3} ms per step: {}", speed_words(s));
         }
     }
     Ok(())
+}
+
+/// "dcone is 2.00x faster" or "dcone is 1.56x slower" for a time ratio `s` = LAMMPS / dcone.
+pub fn speed_words(s: f64) -> String {
+    if s >= 1.0 {
+        format!("dcone is {s:.2}x faster")
+    } else {
+        format!("dcone is {:.2}x slower", 1.0 / s)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn slower_is_not_called_faster() {
+        assert_eq!(super::speed_words(2.0), "dcone is 2.00x faster");
+        assert_eq!(super::speed_words(0.64), "dcone is 1.56x slower");
+    }
 }

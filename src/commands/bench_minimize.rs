@@ -92,6 +92,7 @@ pub fn run(a: BenchMinimizeArgs) -> anyhow::Result<()> {
     for path in &scenes {
         let name = path.file_stem().and_then(|s| s.to_str()).unwrap_or("scene").to_string();
         let (scene, model, x0) = load_model(path, None, None)?;
+        model.check_start(&x0)?;
         let p = Problem::new(&model, TipMode::Axis);
         eprintln!("{name}: reference (newton to 1e-10)");
         let mut m = Method::Newton.build();
@@ -156,7 +157,7 @@ pub fn run(a: BenchMinimizeArgs) -> anyhow::Result<()> {
                 .filter(|s| s.seconds > 0.0)
                 .map(|s| (s.seconds, (((s.energy - e_ref) / e_ref).abs()).max(1e-16)))
                 .collect();
-            series.push(Series { name: r.label.clone(), points, failed: (!r.converged).then(|| r.status.clone()), baseline: r.label.starts_with("LAMMPS"), markers: false });
+            series.push(Series { name: r.label.clone(), points, failed: (!r.converged).then(|| r.status.clone()), dashed: false, baseline: r.label.starts_with("LAMMPS"), markers: false });
         }
         let title = format!("{name}: R = {}, F = {}, {} vertices", scene.sheet.radius, model.load.force, model.n_vertices());
         line_chart(&a.out.join(&name), &Chart { title: &title, x_label: "seconds (one core)", y_label: "relative energy error", log_x: true, log_y: true, legend_upper: false }, &series)?;

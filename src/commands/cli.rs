@@ -1,12 +1,47 @@
-//! clap definitions: one variant per subcommand.
+//! clap definitions: one variant per subcommand. Numeric options are parsed
+//! by validators that name the option, the value and the allowed range
+//! (negative numbers reach them too), the same ranges as the scene's fields.
 use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
 
+/// A finite number > 0.
+pub fn positive(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        _ => Err("allowed: a finite number > 0".into()),
+    }
+}
+
+/// A finite number.
+pub fn finite(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() => Ok(v),
+        _ => Err("allowed: a finite number".into()),
+    }
+}
+
+/// An integer >= 1.
+pub fn at_least_one(s: &str) -> Result<usize, String> {
+    match s.trim().parse::<i128>() {
+        Ok(v) if v >= 1 && v <= usize::MAX as i128 => Ok(v as usize),
+        _ => Err("allowed: an integer >= 1".into()),
+    }
+}
+
+/// An integer >= 1 (threads: omit the option for all cores).
+pub fn threads(s: &str) -> Result<usize, String> {
+    at_least_one(s).map_err(|_| "allowed: an integer >= 1 (omit --threads to use all cores)".into())
+}
+
+const EXIT_CODES: &str = "Exit status: 0 done; 2 an error (bad input, a file that cannot be read or written), naming the field, the value and the allowed range; 3 not converged (minimize), a run that failed, or a non-finite state (eval).
+
+Scene files: TOML, one section per energy term (a section left out is a term switched off) plus [initial], [load], [minimize] and [run]; see README.md (Scene files) and problems/paper.toml, where every field is written out with its unit.";
+
 #[derive(Parser, Debug)]
-#[command(name = "dcone", version, about = "Quasi-static solver for a self-avoiding elastic sheet pulled through a hole")]
+#[command(name = "dcone", version, about = "Quasi-static solver for a self-avoiding elastic sheet pulled through a hole", after_help = EXIT_CODES)]
 pub struct Cli {
     /// Worker threads (default: all cores; results are identical for any count).
-    #[arg(long, global = true)]
+    #[arg(long, global = true, value_parser = threads)]
     pub threads: Option<usize>,
     #[command(subcommand)]
     pub command: Command,
@@ -15,14 +50,19 @@ pub struct Cli {
 #[derive(Subcommand, Debug)]
 pub enum Command {
     /// Energies per term, total, largest force and counts at one configuration.
+    #[command(after_help = "Example: dcone eval problems/quickstart.toml --force 1000 --json")]
     Eval(EvalArgs),
     /// Write a LAMMPS data file and input scripts that define the same model.
+    #[command(after_help = "Example: dcone export-lammps problems/quickstart.toml --force 1000 --out out/lammps && cd out/lammps && lmp -in in.minimize")]
     ExportLammps(ExportArgs),
     /// Minimize the energy at a tip force; report the equilibrium and its stability.
+    #[command(after_help = "Example: dcone minimize problems/quickstart.toml --force 5000 --out out/min --json\nExit status 3 when it did not converge (the report says why).")]
     Minimize(MinimizeArgs),
-    /// Trace the force-displacement curve (the scene's [run]): F_c, events, snapshots, checkpoints.
+    /// Trace the force-displacement curve (the scene's [run]): the symmetry breaking, the d-cone's F_c, events, snapshots, checkpoints.
+    #[command(after_help = "Example: dcone --threads 1 run problems/quickstart.toml --out out/quickstart (then --resume to continue it)\nExit status 3 when the run failed.")]
     Run(RunArgs),
     /// Draw force_z and energies_z (PNG, SVG) from a run directory's curve.csv and events.json.
+    #[command(after_help = "Example: dcone plot out/quickstart")]
     Plot(PlotArgs),
     /// Benchmarks.
     Bench {
@@ -34,8 +74,10 @@ pub enum Command {
 #[derive(Subcommand, Debug)]
 pub enum BenchCommand {
     /// Time energy+gradient and one Hessian-vector product.
+    #[command(after_help = "Example: dcone --threads 1 bench eval problems/bench/r100_fold.toml --lammps")]
     Eval(BenchEvalArgs),
     /// Every minimizer (and LAMMPS cg, fire) from the same start: time to each tolerance, chart.
+    #[command(after_help = "Example: dcone --threads 1 bench minimize --time-limit 20")]
     Minimize(BenchMinimizeArgs),
 }
 
@@ -50,7 +92,7 @@ pub struct BenchMinimizeArgs {
     #[arg(long, value_enum, value_delimiter = ',')]
     pub methods: Vec<crate::minimize::Method>,
     /// Wall-clock limit per method (seconds).
-    #[arg(long, default_value_t = 60.0)]
+    #[arg(long, default_value_t = 60.0, allow_hyphen_values = true, value_parser = positive)]
     pub time_limit: f64,
     /// Skip the LAMMPS baselines.
     #[arg(long)]
@@ -59,14 +101,14 @@ pub struct BenchMinimizeArgs {
 
 #[derive(Args, Debug, Clone)]
 pub struct ConfigArgs {
-    /// Scene file (TOML), e.g. problems/quickstart.toml.
+    /// Scene file (TOML), e.g. problems/quickstart.toml (format: README.md, Scene files; every field: problems/paper.toml).
     pub scene: PathBuf,
     /// Take topology and positions from this LAMMPS data file instead of the
     /// scene's mesh (physical parameters still come from the scene).
     #[arg(long)]
     pub lammps_data: Option<PathBuf>,
     /// Tip force F along -z (overrides the scene's load.force).
-    #[arg(long, allow_hyphen_values = true)]
+    #[arg(long, allow_hyphen_values = true, value_parser = finite)]
     pub force: Option<f64>,
 }
 
@@ -97,7 +139,7 @@ pub struct BenchEvalArgs {
     #[command(flatten)]
     pub config: ConfigArgs,
     /// Timed repetitions (after one warm-up).
-    #[arg(long, default_value_t = 20)]
+    #[arg(long, default_value_t = 20, allow_hyphen_values = true, value_parser = at_least_one)]
     pub repeat: usize,
     /// Print exactly one JSON object on stdout.
     #[arg(long)]
@@ -119,13 +161,13 @@ pub struct MinimizeArgs {
     #[arg(long, value_enum)]
     pub method: Option<crate::minimize::Method>,
     /// Converged when the largest per-vertex force is at most this.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true, value_parser = positive)]
     pub ftol: Option<f64>,
     /// Iteration limit.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true, value_parser = at_least_one)]
     pub max_iterations: Option<usize>,
     /// Wall-clock limit (seconds).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true, value_parser = positive)]
     pub time_limit: Option<f64>,
     /// `axis` holds the tip's x and y on the axis; `free` frees them.
     #[arg(long, value_enum)]
@@ -143,7 +185,7 @@ pub struct MinimizeArgs {
 
 #[derive(Args, Debug)]
 pub struct RunArgs {
-    /// Scene file (TOML) with a [run] section, e.g. problems/quickstart.toml.
+    /// Scene file (TOML) with a [run] section, e.g. problems/quickstart.toml (format: README.md, Scene files; every field: problems/paper.toml).
     pub scene: PathBuf,
     /// Output directory (default: out/<scene name>).
     #[arg(long)]

@@ -34,7 +34,7 @@ pub fn evaluate(model: &Model, x: &[f64], internal: &mut [f64]) -> EvalReport {
     let energies = model.energies(x, Some(internal));
     let mut total = internal.to_vec();
     total[3 * model.tip() + 2] += model.load.force;
-    let max_force = total.chunks_exact(3).map(|g| (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt()).fold(0.0, f64::max);
+    let max_force = crate::minimize::problem::max_force(&total);
     let force_norm = total.iter().map(|g| g * g).sum::<f64>().sqrt();
     let n_contacts = model.term(TermKind::SelfAvoid).and_then(|t| t.pair_stats(x)).map_or(0, |s| s.2);
     EvalReport {
@@ -74,6 +74,10 @@ pub fn run(a: EvalArgs) -> anyhow::Result<()> {
         println!("{:>12} {:>24.17e}", "total", e.total);
         println!("vertices {}  bonds {}  hinges {}  ring {}  sheet contacts {}", r.n_vertices, r.n_bonds, r.n_hinges, r.n_ring, r.n_contacts);
         println!("F = {}  tip z = {}  max force = {:.6e}  force 2-norm = {:.6e}", r.force, r.tip_z, r.max_force, r.force_norm);
+    }
+    if model.first_non_finite(&x).is_some() || !r.max_force.is_finite() {
+        eprintln!("error: non_finite: {} at this configuration", model.describe_non_finite(&x));
+        std::process::exit(3);
     }
     Ok(())
 }

@@ -34,8 +34,9 @@ pub fn run(a: MinimizeArgs) -> anyhow::Result<()> {
             anyhow::bail!("--from and --lammps-data both give a start; use one");
         }
         x = Snapshot::read(from, model.n_vertices())?.x;
-        model.check_finite(&x)?;
     }
+    // a start no minimizer can work from is refused before any work
+    model.check_start(&x)?;
     let tip = a.tip.unwrap_or(scene.load.tip);
     let method = a.method.unwrap_or(scene.minimize.method);
     let ftol = a.ftol.unwrap_or(scene.minimize.ftol);
@@ -49,6 +50,13 @@ pub fn run(a: MinimizeArgs) -> anyhow::Result<()> {
         time_limit: time_limit.map(Duration::from_secs_f64),
         ..Default::default()
     };
+    // the output directory must take the results before any work is done
+    if let Some(dir) = &a.out {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating --out {}", dir.display()))?;
+        let probe = dir.join(".dcone-write-test");
+        std::fs::write(&probe, b"").with_context(|| format!("--out {} is not writable", dir.display()))?;
+        let _ = std::fs::remove_file(&probe);
+    }
     let p = Problem::new(&model, tip);
     let mut m = method.build();
     let terminal = std::io::stderr().is_terminal() && !a.json;
@@ -79,7 +87,10 @@ pub fn run(a: MinimizeArgs) -> anyhow::Result<()> {
     let t = std::time::Instant::now();
     let stab: Option<Stability> = if a.no_stability { None } else { analyze(&p, &x).map_err(|e| eprintln!("second-order check failed: {e}")).ok() };
     let stability_seconds = t.elapsed().as_secs_f64();
+    // a stationary point only where the minimization converged
+    let converged = report.status == crate::minimize::Termination::Converged;
     let kind = match &stab {
+        _ if !converged => "unknown",
         Some(s) if s.is_saddle(1e-8) => "saddle",
         Some(_) => "minimum",
         None => "unknown",

@@ -12,7 +12,18 @@ pub fn run(a: PlotArgs) -> anyhow::Result<()> {
         Ok(t) => serde_json::from_str(&t).with_context(|| format!("reading {}", ev_path.display()))?,
         Err(_) => Vec::new(),
     };
-    plots::write(&a.dir, &rows, &events, &a.dir.display().to_string())?;
+    // the run's own title (run.json), else one from its checkpoint's scene
+    let title = std::fs::read_to_string(a.dir.join("run.json"))
+        .ok()
+        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+        .and_then(|v| v["title"].as_str().map(str::to_string))
+        .or_else(|| {
+            crate::continuation::output::read_checkpoint(&a.dir.join("checkpoint.json"))
+                .ok()
+                .map(|s| format!("{}: R = {}, R_h = {}", a.dir.display(), s.scene.sheet.radius, s.scene.hole.as_ref().map_or(0.0, |h| h.radius)))
+        })
+        .unwrap_or_else(|| a.dir.display().to_string());
+    plots::write(&a.dir, &rows, &events, &title)?;
     println!("{0}/force_z.png {0}/force_z.svg {0}/energies_z.png {0}/energies_z.svg", a.dir.display());
     Ok(())
 }

@@ -10,6 +10,8 @@ use std::path::PathBuf;
 #[derive(Serialize)]
 pub struct RunSummary {
     pub scene: String,
+    /// The plots' title (`dcone plot` keeps it).
+    pub title: String,
     pub out: String,
     /// `finished` or `failed`.
     pub status: String,
@@ -25,6 +27,8 @@ pub struct RunSummary {
     pub vertices: usize,
     /// Wall-clock time of this invocation.
     pub seconds: f64,
+    /// Wall-clock time of the run, every invocation together.
+    pub seconds_total: f64,
 }
 
 pub fn run(a: RunArgs) -> anyhow::Result<()> {
@@ -37,13 +41,27 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
         if !ck.exists() {
             anyhow::bail!("--resume: there is no {} to continue; run without --resume to start", ck.display());
         }
-        let s = read_checkpoint(&ck)?;
+        let mut s = read_checkpoint(&ck)?;
         if s.scene != scene {
-            anyhow::bail!(
-                "--resume: {} is not the scene of the run in {} (it changed since); restore it or start a new run with another --out",
-                a.scene.display(),
-                dir.display()
-            );
+            let changed = scene_changes(&s.scene, &scene);
+            // a finished run may be extended: a larger run.max_force or run.max_z, nothing else
+            let grows = |old: Option<f64>, new: Option<f64>| old == new || matches!((old, new), (Some(o), Some(n)) if n > o);
+            let only_ends = changed.iter().all(|c| c.starts_with("run.max_force:") || c.starts_with("run.max_z:"))
+                && grows(s.scene.run.max_force, scene.run.max_force)
+                && grows(s.scene.run.max_z, scene.run.max_z);
+            if !only_ends {
+                anyhow::bail!(
+                    "--resume: {} is not the scene of the run in {}: changed since: {}; only a larger run.max_force or run.max_z may extend a run; restore the rest or start a new run with another --out",
+                    a.scene.display(),
+                    dir.display(),
+                    changed.join("; ")
+                );
+            }
+            // the run goes on to the new end
+            if s.finished.as_deref().is_some_and(|w| w.starts_with("max_force") || w.starts_with("max_z")) {
+                s.finished = None;
+            }
+            s.scene = scene.clone();
         }
         write_outputs(&dir, &s)?;
         Some(s)
@@ -54,6 +72,9 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
         None
     };
     let model = build_model(&scene);
+    if resume.is_none() {
+        model.check_start(&model.mesh.positions)?;
+    }
     let n = model.n_vertices();
     let terminal = std::io::stderr().is_terminal() && !a.quiet;
     let title = format!("{}: R = {}, R_h = {}", a.scene.display(), scene.sheet.radius, scene.hole.as_ref().map_or(0.0, |h| h.radius));
@@ -73,6 +94,7 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
     let last = state.rows.last();
     let summary = RunSummary {
         scene: a.scene.display().to_string(),
+        title: title.clone(),
         out: dir.display().to_string(),
         status: if state.failed { "failed" } else { "finished" }.into(),
         reason: state.finished.clone().unwrap_or_default(),
@@ -84,12 +106,13 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
         last_z: last.map_or(f64::NAN, |r| r.z),
         vertices: n,
         seconds: t0.elapsed().as_secs_f64(),
+        seconds_total: state.seconds,
     };
     crate::io::write_atomic(&dir.join("run.json"), &serde_json::to_string_pretty(&summary)?)?;
     if a.json {
         println!("{}", serde_json::to_string(&summary)?);
     } else {
-        println!("{}: {} after {} steps ({}), {:.1} s", summary.scene, summary.status, summary.steps, summary.reason, summary.seconds);
+        println!("{}: {} after {} steps ({}), {:.1} s ({:.1} s in all invocations)", summary.scene, summary.status, summary.steps, summary.reason, summary.seconds, summary.seconds_total);
         let d = state.scene.sheet.spacing;
         match &summary.symmetry_breaking {
             Some(c) => println!(
@@ -114,4 +137,32 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
         std::process::exit(3);
     }
     Ok(())
+}
+
+/// The fields that differ between two scenes, as `section.field: old -> new`.
+pub fn scene_changes(old: &Scene, new: &Scene) -> Vec<String> {
+    fn walk(prefix: &str, a: &toml::Value, b: &toml::Value, out: &mut Vec<String>) {
+        match (a, b) {
+            (toml::Value::Table(ta), toml::Value::Table(tb)) => {
+                let mut keys: Vec<&String> = ta.keys().chain(tb.keys()).collect();
+                keys.sort();
+                keys.dedup();
+                for k in keys {
+                    let name = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
+                    match (ta.get(k), tb.get(k)) {
+                        (Some(x), Some(y)) => walk(&name, x, y, out),
+                        (Some(x), None) => out.push(format!("{name}: {x} -> (absent)")),
+                        (None, Some(y)) => out.push(format!("{name}: (absent) -> {y}")),
+                        (None, None) => {}
+                    }
+                }
+            }
+            (x, y) if x != y => out.push(format!("{prefix}: {x} -> {y}")),
+            _ => {}
+        }
+    }
+    let (Ok(a), Ok(b)) = (toml::Value::try_from(old), toml::Value::try_from(new)) else { return vec!["(the scenes differ)".into()] };
+    let mut out = Vec::new();
+    walk("", &a, &b, &mut out);
+    out
 }

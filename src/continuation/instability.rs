@@ -354,7 +354,7 @@ impl Runner<'_> {
                 far.report.message
             ));
             self.state.failed = true;
-            return self.out.checkpoint(&self.state);
+            return self.checkpoint();
         }
         let tracing_back = self.state.trace_back.is_some();
         let folded = |st: f64, be: f64| be > st;
@@ -457,7 +457,7 @@ impl Runner<'_> {
         s.x_prev = None;
         s.before = None;
         self.out.log("tracing the d-cone branch back to where it ends");
-        self.out.checkpoint(&self.state)
+        self.checkpoint()
     }
 
     /// Ends the trace-back (at the branch's located end, or without one):
@@ -518,7 +518,7 @@ impl Runner<'_> {
         s.x_prev = None;
         s.before = None;
         self.out.log("resuming the forward run from the d-cone's snapped state");
-        self.out.checkpoint(&self.state)
+        self.checkpoint()
     }
 
     /// Leaves the saddle `c` (see the module docs); the result is named

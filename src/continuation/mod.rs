@@ -28,6 +28,16 @@ pub use state::{Critical, RunState};
 pub fn run(scene: crate::scene::Scene, model: crate::model::Model, dir: &std::path::Path, resume: Option<RunState>, progress_bar: bool, verbose: bool) -> crate::error::Result<RunState> {
     let settings = solve::Settings::from_scene(&scene, &model);
     let mut out = output::Output::new(dir, progress_bar, verbose)?;
+    if let Some(s) = &resume {
+        out.log(&format!(
+            "=== resumed after {} rows at F = {} z = {} ({}; {:.1} s so far) ===",
+            s.rows.len(),
+            s.here.force,
+            s.here.z,
+            if s.trace_back.is_some() { "tracing the d-cone branch back" } else { "forward" },
+            s.seconds
+        ));
+    }
     let mut runner = Runner::new(scene, model, settings, resume, &mut out);
     runner.run()?;
     let state = runner.state.clone();

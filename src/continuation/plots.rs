@@ -6,9 +6,41 @@ use crate::error::Result;
 use crate::plot::{line_chart, Chart, Series};
 use std::path::Path;
 
+/// The rows as lines: before the d-cone, past it, and its branch traced
+/// back, each broken (NaN) where the branch label changes (a jump).
+fn branches(rows: &[Row], events: &[Event], value: impl Fn(&Row) -> f64) -> Vec<(&'static str, Vec<(f64, f64)>)> {
+    let dcone_row = events.iter().find(|e| e.kind == "dcone").map_or(usize::MAX, |e| e.step);
+    let group = |k: usize, r: &Row| if r.branch.starts_with("dcone_back") { 2 } else if k >= dcone_row { 1 } else { 0 };
+    let names = ["before the d-cone", "past the d-cone", "d-cone branch traced back"];
+    let mut out: Vec<Vec<(f64, f64)>> = vec![Vec::new(); 3];
+    let mut last: [Option<&str>; 3] = [None; 3];
+    for (k, r) in rows.iter().enumerate() {
+        let g = group(k, r);
+        if last[g].is_some_and(|lb| lb != r.branch.as_str()) {
+            out[g].push((f64::NAN, f64::NAN));
+        }
+        out[g].push((r.z, value(r)));
+        last[g] = Some(r.branch.as_str());
+    }
+    names.into_iter().zip(out).filter(|(_, p)| p.iter().any(|q| q.0.is_finite())).collect()
+}
+
+/// The jumps from the end of a branch to the state it snapped to.
+fn jumps(rows: &[Row], events: &[Event], value: impl Fn(&Row) -> f64) -> Vec<[(f64, f64); 2]> {
+    const SNAPS: [&str; 5] = ["symmetry_breaking", "dcone", "limit_point", "bifurcation", "jump"];
+    events
+        .iter()
+        .filter(|e| SNAPS.contains(&e.kind.as_str()) && e.step >= 1 && e.step < rows.len())
+        .map(|e| [(rows[e.step - 1].z, value(&rows[e.step - 1])), (rows[e.step].z, value(&rows[e.step]))])
+        .collect()
+}
+
 pub fn write(dir: &Path, rows: &[Row], events: &[Event], title: &str) -> Result<()> {
-    let curve: Vec<(f64, f64)> = rows.iter().map(|r| (r.z, r.force)).collect();
-    let mut series = vec![Series::line("F(z)", curve)];
+    let mut series: Vec<Series> = branches(rows, events, |r| r.force).into_iter().map(|(name, p)| Series::line(name, p)).collect();
+    let j = jumps(rows, events, |r| r.force);
+    if !j.is_empty() {
+        series.push(Series::jumps("jumps (snaps)", j));
+    }
     let mut kinds: Vec<&str> = events.iter().map(|e| e.kind.as_str()).collect();
     kinds.dedup();
     kinds.sort_unstable();
@@ -17,7 +49,9 @@ pub fn write(dir: &Path, rows: &[Row], events: &[Event], title: &str) -> Result<
         let pts = events.iter().filter(|e| e.kind == k).map(|e| (e.z, e.force)).collect();
         series.push(Series::markers(k, pts));
     }
-    let chart = Chart { title, x_label: "tip displacement z (sigma)", y_label: "tip force F (epsilon/sigma)", log_x: false, log_y: false, legend_upper: true };
+    let d = crate::scene::spec::TWO_SIXTH;
+    let x_label = format!("tip displacement z (sigma; d = {d:.4} sigma)");
+    let chart = Chart { title, x_label: &x_label, y_label: "tip force F (epsilon/sigma)", log_x: false, log_y: false, legend_upper: true };
     line_chart(&dir.join("force_z"), &chart, &series)?;
     let e = |name: &str, f: fn(&Row) -> f64| Series::line(name, rows.iter().map(|r| (r.z, f(r))).collect());
     let series = [

@@ -41,6 +41,9 @@ pub struct Runner<'o> {
     pub(super) rings: Rings,
     thresholds: Thresholds,
     pub(super) out: &'o mut Output,
+    /// This invocation's start, and the seconds of the ones before.
+    started: std::time::Instant,
+    seconds_before: f64,
 }
 
 impl<'o> Runner<'o> {
@@ -75,8 +78,16 @@ impl<'o> Runner<'o> {
             symmetry_breaking: None,
             dcone: None,
             trace_back: None,
+            seconds: 0.0,
         });
-        Runner { spec, model, settings, state, d, rings, thresholds, out }
+        let seconds_before = state.seconds;
+        Runner { spec, model, settings, state, d, rings, thresholds, out, started: std::time::Instant::now(), seconds_before }
+    }
+
+    /// Writes the checkpoint (and the outputs derived from it), with the time so far.
+    pub(super) fn checkpoint(&mut self) -> crate::error::Result<()> {
+        self.state.seconds = self.seconds_before + self.started.elapsed().as_secs_f64();
+        self.out.checkpoint(&self.state)
     }
 
     /// The equilibrium at `start` for `target` (minimized; stopped as
@@ -353,7 +364,7 @@ impl<'o> Runner<'o> {
         if snapshot {
             self.out.snapshot(&self.model, &self.state.x, self.state.rows.last().expect("row"), &format!("step_{step:06}"))?;
         }
-        self.out.checkpoint(&self.state)?;
+        self.checkpoint()?;
         self.out.progress(&self.spec, self.state.rows.last().expect("row"));
         if let (Some(why), true) = (done, tracing_back) {
             self.out.log(&format!("  the traced-back branch reached the start ({why}) without ending"));
@@ -424,7 +435,7 @@ impl<'o> Runner<'o> {
         if !c.converged() {
             self.state.finished = Some(format!("the first point did not converge: {} ({})", c.report.status.key(), c.report.message));
             self.state.failed = true;
-            return self.out.checkpoint(&self.state);
+            return self.checkpoint();
         }
         let c = if c.saddle() { self.switch_branch(c, t, "symmetric") } else { c };
         self.accept(c, Vec::new())
@@ -464,7 +475,7 @@ impl<'o> Runner<'o> {
                             last.force, last.z, c.report.status.key(), c.report.message
                         ));
                         self.state.failed = true;
-                        self.out.checkpoint(&self.state)?;
+                        self.checkpoint()?;
                         break;
                     }
                     self.state.h = h / 2.0;

@@ -11,7 +11,9 @@ pub const FORMAT: &str = "dcone-run-2";
 /// A point of the curve: the tip force and displacement.
 #[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq)]
 pub struct Point {
+    #[serde(with = "crate::io::nan_as_null")]
     pub force: f64,
+    #[serde(with = "crate::io::nan_as_null")]
     pub z: f64,
 }
 
@@ -64,6 +66,9 @@ pub struct RunState {
     pub dcone: Option<Critical>,
     /// While the d-cone branch is traced back: where the forward run resumes.
     pub trace_back: Option<Resume>,
+    /// Wall-clock seconds of every invocation so far (resumes included).
+    #[serde(default)]
+    pub seconds: f64,
 }
 
 /// The forward continuation from the d-cone's snapped state, put aside
@@ -89,12 +94,18 @@ pub struct Resume {
 pub struct Critical {
     /// `symmetry_breaking`, `dcone`, `limit_point`, `bifurcation`, `dcone_end`.
     pub kind: String,
+    #[serde(with = "crate::io::nan_as_null")]
     pub force: f64,
+    #[serde(with = "crate::io::nan_as_null")]
     pub z: f64,
     /// Last stable and first unstable points of the bracket.
+    #[serde(with = "crate::io::nan_as_null")]
     pub force_lo: f64,
+    #[serde(with = "crate::io::nan_as_null")]
     pub force_hi: f64,
+    #[serde(with = "crate::io::nan_as_null")]
     pub z_lo: f64,
+    #[serde(with = "crate::io::nan_as_null")]
     pub z_hi: f64,
     #[serde(with = "crate::io::nan_as_null")]
     pub lambda_lo: f64,

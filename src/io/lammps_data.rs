@@ -1,6 +1,6 @@
 //! LAMMPS data files of this model (`atom_style molecular`).
 //!
-//! Convention (as in ../shared/lammps-cases): `Atoms # molecular` lines are
+//! Convention (as in data/lammps-cases): `Atoms # molecular` lines are
 //! `id mol type x y z`; type 1 = sheet vertex, type 2 = ring vertex; atom id 1
 //! is the tip. `Bonds`: every lattice edge. `Dihedrals`: quads `i j k l`,
 //! `j-k` the shared edge, `i` and `l` the opposite vertices. An optional
@@ -95,6 +95,12 @@ impl LammpsData {
         if data.atoms.is_empty() {
             return Err(parse_err(path, 0, "no Atoms section"));
         }
+        let mut seen: HashMap<usize, usize> = HashMap::new();
+        for (k, a) in data.atoms.iter().enumerate() {
+            if let Some(first) = seen.insert(a.0, k) {
+                return Err(parse_err(path, 0, format!("atom id {} is listed twice in Atoms (entries {} and {})", a.0, first + 1, k + 1)));
+            }
+        }
         Ok(data)
     }
 
@@ -130,7 +136,15 @@ impl LammpsData {
             hinges.push(h);
         }
         let n = sheet.len();
-        let topology = Topology { n_vertices: n, triangles: Vec::new(), bonds, hinges };
+        // the triangles of the hinges (i j k and j k l around the shared edge j-k), for the intersection checks
+        let mut triangles: Vec<[usize; 3]> = hinges.iter().flat_map(|h| [[h[0], h[1], h[2]], [h[1], h[2], h[3]]]).collect();
+        let mut seen = std::collections::HashSet::new();
+        triangles.retain(|t| {
+            let mut k = *t;
+            k.sort_unstable();
+            seen.insert(k)
+        });
+        let topology = Topology { n_vertices: n, triangles, bonds, hinges };
         let positions = sheet.iter().flat_map(|a| a.3).collect();
         let ids = sheet.iter().map(|a| a.0).collect();
         Ok((Mesh { positions, topology, rest_lengths: rest, tip: 0, ids }, ring))

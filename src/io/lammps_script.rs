@@ -1,6 +1,6 @@
 //! LAMMPS input scripts that define the same model as a dcone scene.
 //!
-//! Conventions (MODEL.md, verified by the tests against `lmp`):
+//! Conventions (README.md, LAMMPS conventions; verified by the tests against `lmp`):
 //! `bond_style harmonic` is `K (r - r0)^2`, so `K = k/2`; `dihedral_style
 //! harmonic K d n` with `K = J, d = +1, n = 1` is `J (1 + cos phi)`;
 //! `pair_style lj/cut` at `2^(1/6) sigma` with `pair_modify shift yes` is the

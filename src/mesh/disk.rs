@@ -58,7 +58,7 @@ mod tests {
 
     #[test]
     fn counts_match_the_lammps_reference_disk() {
-        // ../shared/lammps-cases: R = 20: 1159 vertices, 3354 bonds, 3234 dihedrals
+        // data/lammps-cases: R = 20: 1159 vertices, 3354 bonds, 3234 dihedrals
         let disk = lattice_disk(20.0, 2f64.powf(1.0 / 6.0));
         let t = disk.topology();
         assert_eq!(disk.sites.len(), 1159);

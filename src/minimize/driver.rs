@@ -139,7 +139,14 @@ pub fn minimize(
         };
         status = loop {
             if !s.e.is_finite() || s.g.iter().any(|v| !v.is_finite()) {
-                message = format!("energy or force became non-finite at iteration {}: try a smaller step or the newton method", s.iteration);
+                let advice = if s.iteration == 0 {
+                    "the start itself: check it for overlapping vertices (`dcone eval` names the term)"
+                } else if m.name() == "newton" {
+                    "a step reached it: report this state (dcone's steps are bounded so that this should not happen)"
+                } else {
+                    "a step reached it: try --method newton"
+                };
+                message = format!("energy or force became non-finite at iteration {}: {}; {advice}", s.iteration, p.model.describe_non_finite(&s.x));
                 break Termination::NonFinite;
             }
             observer(&Progress {

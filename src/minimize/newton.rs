@@ -191,6 +191,9 @@ impl Minimizer for Newton {
             return fail;
         }
         let h = p.hessian(&s.x);
+        if h.val().iter().any(|v| !v.is_finite()) {
+            return Step::Fail(Termination::NonFinite, format!("the Hessian is not finite: {}; check the start for overlapping vertices", p.model.describe_non_finite(&s.x)));
+        }
         let diag_scale = diagonal_scale(&h);
         let mu_min = 1e-12 * diag_scale;
         let Some(mu) = factor_shifted(p, &mut self.cholesky, &h, self.mu, mu_min, &s.x) else {

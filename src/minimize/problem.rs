@@ -133,9 +133,10 @@ impl<'a> Problem<'a> {
     }
 }
 
-/// Largest per-vertex norm of a gradient.
+/// Largest per-vertex norm of a gradient; NaN if any entry is NaN (a
+/// non-finite state never shows a finite largest force).
 pub fn max_force(g: &[f64]) -> f64 {
-    g.chunks_exact(3).map(|c| (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt()).fold(0.0, f64::max)
+    g.chunks_exact(3).map(|c| (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt()).fold(0.0, |m: f64, v| if v.is_nan() || m.is_nan() { f64::NAN } else { m.max(v) })
 }
 
 pub fn norm(v: &[f64]) -> f64 {

@@ -22,14 +22,20 @@ pub struct Series {
     pub baseline: bool,
     /// Markers only (events on a curve), no line.
     pub markers: bool,
+    /// Drawn as dashed segments between pairs of points (jumps).
+    pub dashed: bool,
 }
 
 impl Series {
     pub fn line(name: &str, points: Vec<(f64, f64)>) -> Self {
-        Series { name: name.into(), points, failed: None, baseline: false, markers: false }
+        Series { name: name.into(), points, failed: None, baseline: false, markers: false, dashed: false }
     }
     pub fn markers(name: &str, points: Vec<(f64, f64)>) -> Self {
-        Series { name: name.into(), points, failed: None, baseline: false, markers: true }
+        Series { name: name.into(), points, failed: None, baseline: false, markers: true, dashed: false }
+    }
+    /// Dashed segments, one per pair of points.
+    pub fn jumps(name: &str, pairs: Vec<[(f64, f64); 2]>) -> Self {
+        Series { name: name.into(), points: pairs.into_iter().flatten().collect(), failed: None, baseline: false, markers: false, dashed: true }
     }
 }
 
@@ -103,7 +109,33 @@ where
         .map_err(|e| e.to_string())?;
     for (k, s) in series.iter().enumerate() {
         let color = COLORS[k % COLORS.len()];
-        let p: Vec<(f64, f64)> = s.points.iter().map(|&(x, y)| (tx(x), ty(y))).filter(|p| p.0.is_finite() && p.1.is_finite()).collect();
+        if s.dashed {
+            let p: Vec<(f64, f64)> = s.points.iter().map(|&(x, y)| (tx(x), ty(y))).collect();
+            let gray = RGBColor(110, 110, 110);
+            for pair in p.chunks_exact(2).filter(|q| q.iter().all(|v| v.0.is_finite() && v.1.is_finite())) {
+                c.draw_series(DashedLineSeries::new(pair.to_vec(), 6, 4, gray.stroke_width(1))).map_err(|e| e.to_string())?;
+            }
+            if !p.is_empty() {
+                c.draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
+                    .map_err(|e| e.to_string())?
+                    .label(s.name.clone())
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], gray.stroke_width(1)));
+            }
+            continue;
+        }
+        // a NaN point separates pieces of one series (a branch broken by jumps)
+        let pieces: Vec<Vec<(f64, f64)>> = s
+            .points
+            .split(|q| q.0.is_nan() || q.1.is_nan())
+            .map(|piece| piece.iter().map(|&(x, y)| (tx(x), ty(y))).filter(|p| p.0.is_finite() && p.1.is_finite()).collect::<Vec<_>>())
+            .filter(|piece| !piece.is_empty())
+            .collect();
+        if pieces.len() > 1 && !s.markers {
+            for piece in &pieces[1..] {
+                c.draw_series(LineSeries::new(piece.clone(), color.stroke_width(2))).map_err(|e| e.to_string())?;
+            }
+        }
+        let p: Vec<(f64, f64)> = if s.markers { pieces.concat() } else { pieces.first().cloned().unwrap_or_default() };
         let width = if s.baseline { 1 } else { 2 };
         let label = match &s.failed {
             Some(why) => format!("{} ({why})", s.name),

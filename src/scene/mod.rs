@@ -16,9 +16,10 @@ impl Scene {
     /// Reads and validates a scene file.
     pub fn from_file(path: &Path) -> Result<Scene> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        // every error names the file
         let scene = Scene::from_toml(&text).map_err(|e| match e {
             Error::Scene { message, .. } => Error::Scene { path: path.to_path_buf(), message },
-            other => other,
+            other => Error::Scene { path: path.to_path_buf(), message: other.to_string() },
         })?;
         Ok(scene)
     }

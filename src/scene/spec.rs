@@ -1,5 +1,5 @@
 //! The serde structure of a scene file. Units: lengths in sigma, energies
-//! in epsilon, forces in epsilon/sigma (Lennard-Jones units, MODEL.md).
+//! in epsilon, forces in epsilon/sigma (Lennard-Jones units; README.md, The model).
 use serde::{Deserialize, Serialize};
 
 /// `2^(1/6)`: the lattice spacing and WCA cutoff in units of sigma.

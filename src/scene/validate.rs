@@ -99,7 +99,11 @@ impl Scene {
         if !(i.noise.is_finite() && i.noise >= 0.0) {
             return Err(Error::invalid("initial.noise", i.noise, "a finite number >= 0"));
         }
-        positive("initial.fold_radius", i.fold_radius)?;
+        // the fold's layers lie 2 fold_radius apart: no closer than a start may hold vertices
+        let lo = 0.5 * crate::model::MIN_SEPARATION;
+        if !(i.fold_radius >= lo && i.fold_radius <= self.sheet.radius) {
+            return Err(Error::invalid("initial.fold_radius", i.fold_radius, format!("{lo} <= fold_radius <= sheet.radius = {} (sigma)", self.sheet.radius)));
+        }
         if let Some(t) = &self.stretch {
             positive("stretch.k", t.k)?;
         }

@@ -5,7 +5,7 @@ use dcone::scene::{build_model, build_model_from_lammps, Scene};
 use dcone::Model;
 use std::path::PathBuf;
 
-/// The paper's physical parameters (MODEL.md) on a small sheet, as TOML.
+/// The paper's physical parameters (README.md, The model) on a small sheet, as TOML.
 pub const PAPER_PHYSICS: &str = r#"
 [stretch]
 k = 5.7e5
