@@ -72,6 +72,12 @@ fn truss_snaps_through_at_its_analytic_limit_load_under_force_control() {
     }
     let last_on_branch = s.rows.iter().filter(|r| r.z < H).map(|r| r.lambda_min).fold(f64::INFINITY, f64::min);
     assert!(last_on_branch < 0.05 * K, "lambda_min near the fold {last_on_branch}");
+    // located and classified: a fold, its critical mode along the tangent
+    let lp: Vec<_> = s.events.iter().filter(|e| e.kind == "limit_point").collect();
+    assert_eq!(lp.len(), 1, "{:?}", s.events);
+    assert_eq!(lp[0].details["mechanism"], "fold");
+    assert!(lp[0].details["overlap"].as_f64().unwrap() > 0.9, "{:?}", lp[0].details);
+    assert!((lp[0].force - f_c).abs() < 1e-3 * f_c, "{} vs {f_c}", lp[0].force);
 }
 
 #[test]

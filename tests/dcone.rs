@@ -2,9 +2,9 @@
 //! symmetry breaking and the d-cone located by force, displacement and
 //! arclength control at one F_c, the snap into the bending-dominated fold,
 //! the hysteresis (the fold branch traced back to its end, the Maxwell
-//! point), and the classification of losses of stability (a fold on the
-//! truss, a branch point on the six-fold-symmetric sheet, a sign change of
-//! lambda_min on the paper's 1120-vertex ring).
+//! point), and the classification of losses of stability (a branch point on
+//! the six-fold-symmetric sheet, a sign change of lambda_min on the paper's
+//! 1120-vertex ring; the fold is the truss's, in tests/continuation.rs).
 use dcone::continuation::{Critical, RunState};
 use dcone::scene::{build_model, Scene};
 use std::path::PathBuf;
@@ -145,55 +145,14 @@ fn on_the_paper_ring_the_symmetry_breaking_is_where_lambda_changes_sign() {
     assert!(s.rows.iter().filter(|r| r.force < sb.force_lo).all(|r| r.lambda_min > 0.0));
 }
 
+/// (The fold, a `limit_point` whose mode is the tangent, is the truss's: tests/continuation.rs.)
 #[test]
-fn a_branch_point_and_a_fold_are_told_apart() {
-    // the six-fold-symmetric sheet: the critical mode (wavenumber 4) is orthogonal to the axisymmetric tangent
+fn the_symmetry_breaking_of_the_six_fold_sheet_is_a_branch_point() {
+    // the critical mode (wavenumber 4) is orthogonal to the axisymmetric tangent
     let s = run(&with_run("sixfold_r20.toml", "control = \"force\"\nstart = 100.0\nstep = 250.0\nmax_step = 1000.0\nmax_force = 2600.0"), "sixfold");
     let sb = s.symmetry_breaking.clone().expect("a symmetry breaking");
     assert!(sb.overlap < 0.1, "{sb:?}");
     assert_eq!(sb.mechanism, "supercritical_bifurcation");
     assert!(rel(sb.force, 2434.619) < 1e-3, "{}", sb.force);
-    // the truss (tests/continuation.rs) snaps at a fold: its mode is the tangent
-    let (w_c, f_c) = truss::limit();
-    let t = truss::run("control = \"force\"\nstart = 0.1\nstep = 0.1\nmax_force = 1.5\nmax_dz = 0.05", "truss-classify");
-    let lp = events(&t, "limit_point");
-    assert_eq!(lp.len(), 1, "{:?}", t.events);
-    assert_eq!(lp[0].details["mechanism"], "fold");
-    assert!(detail(lp[0], "overlap") > 0.9, "{:?}", lp[0].details);
-    assert!(rel(lp[0].force, f_c) < 1e-3, "{} vs {f_c}", lp[0].force);
-    assert!((lp[0].z - (truss::H - w_c)).abs() < 2e-2);
 }
 
-/// The von Mises truss of tests/continuation.rs.
-mod truss {
-    use dcone::continuation::RunState;
-    use dcone::energy::load::Load;
-    use dcone::energy::stretch::Stretch;
-    use dcone::mesh::{Mesh, Topology};
-    use dcone::scene::Scene;
-    use dcone::Model;
-
-    pub const A: f64 = 1.0;
-    pub const H: f64 = 0.3;
-    pub const K: f64 = 100.0;
-
-    fn model() -> Model {
-        let positions = vec![0.0, 0.0, H, A, 0.0, 0.0, -A, 0.0, 0.0];
-        let bonds = vec![[0, 1], [0, 2]];
-        let l0 = A.hypot(H);
-        let topology = Topology { n_vertices: 3, triangles: Vec::new(), bonds: bonds.clone(), hinges: Vec::new() };
-        let mesh = Mesh { positions, topology, rest_lengths: vec![l0; 2], tip: 0, ids: vec![1, 2, 3] };
-        Model { mesh, terms: vec![Box::new(Stretch::new(3, &bonds, &[l0, l0], K))], load: Load { force: 0.0, tip: 0 }, ring: Vec::new(), held: vec![3, 4, 5, 6, 7, 8] }
-    }
-
-    pub fn limit() -> (f64, f64) {
-        let l = (A.hypot(H) * A * A).cbrt();
-        let w = (l * l - A * A).sqrt();
-        (w, 2.0 * K * w * (A.hypot(H) / l - 1.0))
-    }
-
-    pub fn run(run: &str, name: &str) -> RunState {
-        let scene = Scene::from_toml(&format!("[sheet]\nradius = 2.0\nspacing = 1.0\n[run]\n{run}\n")).unwrap();
-        dcone::continuation::run(scene, model(), &super::tmp(name), None, false, false).unwrap()
-    }
-}

@@ -102,7 +102,10 @@ fn mutation() -> impl Strategy<Value = Mutation> {
 /// Applies a mutation: `Value` replaces the k-th number of the text.
 fn mutate(text: &str, m: &Mutation) -> String {
     let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
-    let n = lines.len().max(1);
+    let n = lines.len();
+    if n == 0 {
+        return String::new();
+    }
     match m {
         Mutation::Value(k, v) => {
             let spans: Vec<(usize, usize, usize)> = lines
@@ -131,14 +134,13 @@ fn mutate(text: &str, m: &Mutation) -> String {
                 lines[li] = format!("{}{v}{}", &l[..s], &l[e..]);
             }
         }
-        Mutation::Swap(a, b) => lines.swap(a % n.min(lines.len()).max(1) % lines.len().max(1), b % lines.len().max(1)),
+        Mutation::Swap(a, b) => lines.swap(a % n, b % n),
         Mutation::Duplicate(a) => {
-            let k = a % lines.len().max(1);
-            let l = lines[k].clone();
-            lines.insert(k, l);
+            let l = lines[a % n].clone();
+            lines.insert(a % n, l);
         }
         Mutation::Drop(a) => {
-            lines.remove(a % lines.len().max(1));
+            lines.remove(a % n);
         }
         Mutation::Truncate(a) => {
             let t = lines.join("\n");
@@ -151,7 +153,7 @@ fn mutate(text: &str, m: &Mutation) -> String {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 24, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 64, failure_persistence: None, ..ProptestConfig::default() })]
 
     #[test]
     fn mutated_scene_files_never_panic_hang_or_pass_off_non_finite_numbers(m in mutation(), m2 in mutation()) {
@@ -197,7 +199,7 @@ fn the_degenerate_starts_of_the_issue_end_quickly_and_loudly() {
     let out = Command::new(env!("CARGO_BIN_EXE_dcone")).args(["minimize", scene.to_str().unwrap(), "--time-limit", "5"]).output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{err}");
-    assert!(err.contains("initial.fold_radius") && err.contains("1e-30") && err.contains("tiny-fold.toml"), "{err}");
+    assert!(err.contains("initial.fold_radius") && err.contains("0.05 <= fold_radius") && err.contains("tiny-fold.toml"), "{err}");
     // two vertices at the same position in a data file: refused before any work, naming both ids
     let base = base_data();
     let mut lines: Vec<String> = base.lines().map(str::to_string).collect();

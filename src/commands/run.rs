@@ -114,18 +114,26 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
     } else {
         println!("{}: {} after {} steps ({}), {:.1} s ({:.1} s in all invocations)", summary.scene, summary.status, summary.steps, summary.reason, summary.seconds, summary.seconds_total);
         let d = state.scene.sheet.spacing;
+        // the bracket in the control's own variable
+        let bracket = |c: &Critical| match state.scene.run.control {
+            crate::scene::Control::Force => format!("F in {:.6} .. {:.6}", c.force_lo, c.force_hi),
+            _ => format!("z in {:.6} .. {:.6}", c.z_lo, c.z_hi),
+        };
         match &summary.symmetry_breaking {
             Some(c) => println!(
-                "  symmetry breaking: F = {:.6} (bracket {:.6} .. {:.6}), z = {:.6} sigma = {:.4} d, wavenumber {}, {}, branch {}",
-                c.force, c.force_lo, c.force_hi, c.z, c.z / d, c.wavenumber, c.mechanism, c.branch
+                "  symmetry breaking: F = {:.6} ({}), z = {:.6} sigma = {:.4} d, wavenumber {}, {}, branch {}",
+                c.force,
+                bracket(c),
+                c.z,
+                c.z / d,
+                c.wavenumber,
+                c.mechanism,
+                c.branch
             ),
             None => println!("  no symmetry breaking found"),
         }
         match &summary.dcone {
-            Some(c) => println!(
-                "  d-cone: F_c = {:.6} (bracket {:.6} .. {:.6}), z_c = {:.6} sigma = {:.4} d, {}, wavenumber {}",
-                c.force, c.force_lo, c.force_hi, c.z, c.z / d, c.mechanism, c.wavenumber
-            ),
+            Some(c) => println!("  d-cone: F_c = {:.6} ({}), z_c = {:.6} sigma = {:.4} d, {}, wavenumber {}", c.force, bracket(c), c.z, c.z / d, c.mechanism, c.wavenumber),
             None => println!("  no d-cone found"),
         }
         for e in &state.events {

@@ -122,6 +122,27 @@ fn distance(a: &[f64], b: &[f64]) -> f64 {
     max_step(&a.iter().zip(b).map(|(x, y)| x - y).collect::<Vec<f64>>())
 }
 
+/// A failed trial at `h`: a stable state found there is kept (for
+/// `branch_found`); the value of lambda_min it gives the regula falsi.
+fn note_failure(found: &mut Vec<(f64, Candidate)>, h: f64, c: &Candidate) -> f64 {
+    if c.verdict == Verdict::Elsewhere {
+        found.push((h, c.clone()));
+    }
+    if c.verdict == Verdict::Unstable {
+        c.lambda()
+    } else {
+        f64::NAN
+    }
+}
+
+/// The bracket's `lo` moves to the trial `c` at `h`.
+fn advance_to(lambdas: &mut Vec<(f64, f64)>, lo_cand: &mut Option<Candidate>, h: f64, c: Candidate) -> Anchor {
+    lambdas.push((h, c.lambda()));
+    let a = anchor(h, &c);
+    *lo_cand = Some(c);
+    a
+}
+
 fn anchor(h: f64, c: &Candidate) -> Anchor {
     Anchor { h, x: c.x.clone(), tangent: c.tangent.clone(), mode: c.mode().map(<[f64]>::to_vec), lambda: c.lambda() }
 }
@@ -154,10 +175,7 @@ impl Runner<'_> {
             let c = self.trial(&lo, h);
             trials += 1;
             if c.verdict != Verdict::Continues {
-                if c.verdict == Verdict::Elsewhere {
-                    found.push((h, c.clone()));
-                }
-                lam_hi = if c.verdict == Verdict::Unstable { c.lambda() } else { f64::NAN };
+                lam_hi = note_failure(&mut found, h, &c);
                 if kept == 1 {
                     lam_lo *= 0.5;
                 }
@@ -170,9 +188,7 @@ impl Runner<'_> {
                 lam_hi *= 0.5;
             }
             kept = -1;
-            lo = anchor(h, &c);
-            lambdas.push((h, c.lambda()));
-            lo_cand = Some(c);
+            lo = advance_to(&mut lambdas, &mut lo_cand, h, c);
             // a verdict that may only say the step was long is tried again
             // from an anchor at least four times as close
             while fails[0].c.verdict != Verdict::Unstable && fails[0].h - lo.h < 0.25 * (fails[0].h - fails[0].from) {
@@ -180,10 +196,7 @@ impl Runner<'_> {
                 let r = self.trial(&lo, hf);
                 trials += 1;
                 if r.verdict != Verdict::Continues {
-                    if r.verdict == Verdict::Elsewhere {
-                        found.push((hf, r.clone()));
-                    }
-                    lam_hi = if r.verdict == Verdict::Unstable { r.lambda() } else { f64::NAN };
+                    lam_hi = note_failure(&mut found, hf, &r);
                     fails[0] = Failure { h: hf, c: r, from: lo.h };
                     break;
                 }
@@ -202,9 +215,7 @@ impl Runner<'_> {
                 lam_lo = r.lambda();
                 lam_hi = fails[0].c.lambda();
                 kept = 0;
-                lo = anchor(hf, &r);
-                lambdas.push((hf, r.lambda()));
-                lo_cand = Some(r);
+                lo = advance_to(&mut lambdas, &mut lo_cand, hf, r);
             }
         }
         self.state.events.extend(events);

@@ -40,6 +40,8 @@ pub fn run(scene: crate::scene::Scene, model: crate::model::Model, dir: &std::pa
     }
     let mut runner = Runner::new(scene, model, settings, resume, &mut out);
     runner.run()?;
+    // the time of the whole invocation into the final checkpoint
+    runner.checkpoint()?;
     let state = runner.state.clone();
     out.finish();
     Ok(state)

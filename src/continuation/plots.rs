@@ -19,6 +19,10 @@ fn branches(rows: &[Row], events: &[Event], value: impl Fn(&Row) -> f64) -> Vec<
         if last[g].is_some_and(|lb| lb != r.branch.as_str()) {
             out[g].push((f64::NAN, f64::NAN));
         }
+        // the branch traced back starts at the d-cone's snapped state
+        if g == 2 && r.branch == "dcone_back" && last[2].is_none() && k > 0 {
+            out[2].push((rows[k - 1].z, value(&rows[k - 1])));
+        }
         out[g].push((r.z, value(r)));
         last[g] = Some(r.branch.as_str());
     }
@@ -41,9 +45,10 @@ pub fn write(dir: &Path, rows: &[Row], events: &[Event], title: &str) -> Result<
     if !j.is_empty() {
         series.push(Series::jumps("jumps (snaps)", j));
     }
+    // the events seen in the rows first, the located ones on top (the d-cone last)
+    const LOCATED: [&str; 9] = ["branch_found", "jump", "bifurcation", "limit_point", "dcone_maxwell", "dcone_end", "symmetry_breaking", "dcone", ""];
     let mut kinds: Vec<&str> = events.iter().map(|e| e.kind.as_str()).collect();
-    kinds.dedup();
-    kinds.sort_unstable();
+    kinds.sort_by_key(|k| (LOCATED.iter().position(|l| l == k).map_or(0, |p| p + 1), *k));
     kinds.dedup();
     for k in kinds {
         let pts = events.iter().filter(|e| e.kind == k).map(|e| (e.z, e.force)).collect();

@@ -85,7 +85,7 @@ impl<'o> Runner<'o> {
     }
 
     /// Writes the checkpoint (and the outputs derived from it), with the time so far.
-    pub(super) fn checkpoint(&mut self) -> crate::error::Result<()> {
+    pub fn checkpoint(&mut self) -> crate::error::Result<()> {
         self.state.seconds = self.seconds_before + self.started.elapsed().as_secs_f64();
         self.out.checkpoint(&self.state)
     }
