@@ -336,7 +336,7 @@ impl Runner<'_> {
             t => t,
         };
         if self.state.branch == "symmetric" && self.state.symmetry_breaking.is_none() && on_branch && self.state.trace_back.is_none() {
-            let switched = self.switch_branch(hi.clone(), target, "symmetric");
+            let switched = self.switch_branch(hi.clone(), target);
             let asym_before = lo_row.asymmetry;
             crit.kind = "symmetry_breaking".into();
             if continuous {
@@ -355,7 +355,7 @@ impl Runner<'_> {
             return self.accept(switched, vec![ev]);
         }
         // the branch ends: the sheet snaps to another state
-        let far = if on_branch { self.switch_branch(hi.clone(), target, &self.state.branch.clone()) } else { self.leave(&lo_x, lo_mode.as_deref(), target) };
+        let far = if on_branch { self.switch_branch(hi.clone(), target) } else { self.leave(&lo_x, lo_mode.as_deref(), target) };
         if !far.converged() {
             self.state.finished = Some(format!(
                 "the branch ends near F = {} z = {}, and no equilibrium was found beyond it: {} ({}); try another [minimize] method",
@@ -535,7 +535,7 @@ impl Runner<'_> {
     /// Leaves the saddle `c` (see the module docs); the result is named
     /// after how it was reached (`+mode`, `-mode`, `random`), or is `c`
     /// itself when nothing left it.
-    pub(super) fn switch_branch(&mut self, c: Candidate, target: Target, _from: &str) -> Candidate {
+    pub(super) fn switch_branch(&mut self, c: Candidate, target: Target) -> Candidate {
         let mut current = c.clone();
         for round in 0..MAX_ROUNDS {
             if !current.saddle() {
@@ -615,13 +615,13 @@ impl Runner<'_> {
         if let Some(mode) = mode {
             let (c, minimum) = self.descend_both(&x, &mode.to_vec(), target, 0);
             if let Some(c) = c {
-                return if minimum { c } else { self.switch_branch(c, target, "") };
+                return if minimum { c } else { self.switch_branch(c, target) };
             }
         }
         let c = self.evaluate(&x, target, "snap", None);
         self.out.log(&format!("  snap from the last stable state: {} lambda_min {:.4e} ({} it)", c.report.status.key(), c.lambda(), c.report.iterations));
         if c.saddle() {
-            self.switch_branch(c, target, "")
+            self.switch_branch(c, target)
         } else {
             c
         }

@@ -437,7 +437,7 @@ impl<'o> Runner<'o> {
             self.state.failed = true;
             return self.checkpoint();
         }
-        let c = if c.saddle() { self.switch_branch(c, t, "symmetric") } else { c };
+        let c = if c.saddle() { self.switch_branch(c, t) } else { c };
         self.accept(c, Vec::new())
     }
 
