@@ -12,6 +12,14 @@ pub fn positive(s: &str) -> Result<f64, String> {
     }
 }
 
+/// A finite number >= 0.
+pub fn non_negative(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v >= 0.0 => Ok(v),
+        _ => Err("allowed: a finite number >= 0".into()),
+    }
+}
+
 /// A finite number.
 pub fn finite(s: &str) -> Result<f64, String> {
     match s.trim().parse::<f64>() {
@@ -61,6 +69,15 @@ pub enum Command {
     /// Trace the force-displacement curve (the scene's [run]): the symmetry breaking, the d-cone's F_c, events, snapshots, checkpoints.
     #[command(after_help = "Example: dcone --threads 1 run problems/quickstart.toml --out out/quickstart (then --resume to continue it)\nExit status 3 when the run failed.")]
     Run(RunArgs),
+    /// The paper's pull as molecular dynamics: the tip at constant speed along -z, Langevin thermostat (the scene's [md]).
+    #[command(after_help = "Example: dcone md problems/md_small.toml --velocity 0.01 --out out/md (then --resume to continue it; --engine lammps runs the same protocol on lmp)")]
+    Md(MdArgs),
+    /// Convert LAMMPS logs (of in.md or in.force_steps) and dumps into a dcone curve.csv and traj.dump.
+    #[command(after_help = "Example: dcone import-lammps out/lammps/log.lammps out/lammps/traj.dump --out out/imported")]
+    ImportLammps(ImportArgs),
+    /// Overlay quasi-static and MD curves in one F(z) chart; a table of each MD run's excess force and d-cone.
+    #[command(after_help = "Example: dcone compare out/quickstart out/md_v0.01 out/md_v0.005 --out out/compare")]
+    Compare(CompareArgs),
     /// Draw force_z and energies_z (PNG, SVG) from a run directory's curve.csv and events.json.
     #[command(after_help = "Example: dcone plot out/quickstart")]
     Plot(PlotArgs),
@@ -76,6 +93,9 @@ pub enum BenchCommand {
     /// Time energy+gradient and one Hessian-vector product.
     #[command(after_help = "Example: dcone --threads 1 bench eval problems/bench/r100_fold.toml --lammps")]
     Eval(BenchEvalArgs),
+    /// MD steps per second, native against LAMMPS on the same scenes; the quasi-static run's cost against the MD pull's.
+    #[command(after_help = "Example: dcone --threads 1 bench md problems/bench/md_r50.toml --steps 2000")]
+    Md(BenchMdArgs),
     /// Every minimizer (and LAMMPS cg, fire) from the same start: time to each tolerance, chart.
     #[command(after_help = "Example: dcone --threads 1 bench minimize --time-limit 20")]
     Minimize(BenchMinimizeArgs),
@@ -131,6 +151,125 @@ pub struct ExportArgs {
     pub config: ConfigArgs,
     /// Output directory (created if missing).
     #[arg(long)]
+    pub out: PathBuf,
+    /// Also write a protocol: `pull` (in.md, the scene's [md]) or
+    /// `force-steps` (in.force_steps: the forces of the scene's [run], each an
+    /// MD relaxation then `minimize`).
+    #[arg(long, value_enum)]
+    pub protocol: Option<Protocol>,
+    /// force-steps: MD steps before each minimization (0: none).
+    #[arg(long, default_value_t = 1000)]
+    pub relax_steps: usize,
+}
+
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Protocol {
+    Pull,
+    ForceSteps,
+}
+
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Engine {
+    /// dcone's own integrator (BAOAB).
+    #[default]
+    Native,
+    /// The same protocol written as LAMMPS input and run by `lmp`.
+    Lammps,
+}
+
+#[derive(Args, Debug)]
+pub struct MdArgs {
+    /// Scene file (TOML); its [md] section holds the protocol's defaults.
+    pub scene: PathBuf,
+    /// Take topology and positions from this LAMMPS data file.
+    #[arg(long)]
+    pub lammps_data: Option<PathBuf>,
+    /// Start from a dcone snapshot (at rest).
+    #[arg(long)]
+    pub from: Option<PathBuf>,
+    /// Tip speed V (sigma/tau), overrides md.velocity.
+    #[arg(long, allow_hyphen_values = true, value_parser = non_negative)]
+    pub velocity: Option<f64>,
+    /// Steps to run, overrides md.steps (and md.max_z).
+    #[arg(long, allow_hyphen_values = true, value_parser = at_least_one)]
+    pub steps: Option<usize>,
+    /// A curve.csv row every this many steps, overrides md.every.
+    #[arg(long, allow_hyphen_values = true, value_parser = at_least_one)]
+    pub every: Option<usize>,
+    /// A traj.dump frame every this many steps (0: none), overrides md.dump_every.
+    #[arg(long)]
+    pub dump_every: Option<usize>,
+    /// Thermostat temperature, overrides md.temperature.
+    #[arg(long, allow_hyphen_values = true, value_parser = non_negative)]
+    pub temperature: Option<f64>,
+    /// Thermostat seed, overrides md.seed.
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// `native` (default) or `lammps`.
+    #[arg(long, value_enum, default_value_t = Engine::Native)]
+    pub engine: Engine,
+    /// With --engine lammps: run on N MPI ranks (`mpirun -np N lmp`).
+    #[arg(long, allow_hyphen_values = true, value_parser = at_least_one)]
+    pub mpi: Option<usize>,
+    /// Output directory (default: out/<scene name>_md).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Continue the MD run whose checkpoint.json is in the output directory.
+    #[arg(long)]
+    pub resume: bool,
+    /// No progress on stderr.
+    #[arg(long)]
+    pub quiet: bool,
+    /// Print exactly one JSON object (md.json) on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct ImportArgs {
+    /// LAMMPS logs (log.lammps of in.md or in.force_steps) and dumps (`id type x y z ...`).
+    #[arg(required = true)]
+    pub files: Vec<PathBuf>,
+    /// Output directory.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Lattice spacing d (sigma) for z_over_d.
+    #[arg(long, default_value_t = crate::scene::TWO_SIXTH, value_parser = positive)]
+    pub spacing: f64,
+}
+
+#[derive(Args, Debug)]
+pub struct CompareArgs {
+    /// Run directories: `dcone run` (quasi-static), `dcone md`, `dcone import-lammps`.
+    #[arg(required = true)]
+    pub dirs: Vec<PathBuf>,
+    /// Output directory for compare_force_z.{png,svg}, compare.csv, compare.json.
+    #[arg(long, default_value = "out/compare")]
+    pub out: PathBuf,
+    /// Lattice spacing d (sigma) for the chart in units of d.
+    #[arg(long, default_value_t = crate::scene::TWO_SIXTH, value_parser = positive)]
+    pub spacing: f64,
+    /// An MD d-cone is a drop of force_avg below this fraction of its running maximum.
+    #[arg(long, default_value_t = 0.8, value_parser = positive)]
+    pub drop: f64,
+}
+
+#[derive(Args, Debug)]
+pub struct BenchMdArgs {
+    /// Scenes (default: problems/bench/md_r50.toml).
+    pub scenes: Vec<PathBuf>,
+    /// Timed steps per engine.
+    #[arg(long, default_value_t = 2000, value_parser = at_least_one)]
+    pub steps: usize,
+    /// Skip LAMMPS.
+    #[arg(long)]
+    pub no_lammps: bool,
+    /// A `dcone run` directory (displacement control) whose wall time is set
+    /// against the MD pull at V = 0.002 over the same z range.
+    #[arg(long)]
+    pub run: Option<PathBuf>,
+    /// Output directory for md_bench.csv.
+    #[arg(long, default_value = "target/bench/md")]
     pub out: PathBuf,
 }
 

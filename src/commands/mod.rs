@@ -1,9 +1,13 @@
 //! The command-line interface: one module per subcommand. `anyhow` only here.
 pub mod bench;
+pub mod bench_md;
 pub mod bench_minimize;
+pub mod compare;
 pub mod cli;
 pub mod eval;
 pub mod export;
+pub mod import_lammps;
+pub mod md;
 pub mod minimize;
 pub mod plot;
 pub mod run;
@@ -25,6 +29,10 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Minimize(a) => minimize::run(a),
         Command::Run(a) => run::run(a),
         Command::Plot(a) => plot::run(a),
+        Command::Md(a) => md::run(a),
+        Command::ImportLammps(a) => import_lammps::run(a),
+        Command::Compare(a) => compare::run(a),
+        Command::Bench { what: BenchCommand::Md(a) } => bench_md::run(a),
         Command::Bench { what: BenchCommand::Eval(a) } => bench::run_eval(a),
         Command::Bench { what: BenchCommand::Minimize(a) } => bench_minimize::run(a),
     }

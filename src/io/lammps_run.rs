@@ -23,6 +23,25 @@ pub fn run_lmp(dir: &Path, script: &str) -> Result<String> {
     }
 }
 
+/// `lmp -in script` in `dir`, on `ranks` MPI ranks (`mpirun -np N lmp`;
+/// `DCONE_MPIRUN` overrides `mpirun`) or on one; returns the log text.
+pub fn run_lmp_ranks(dir: &Path, script: &str, ranks: Option<usize>) -> Result<String> {
+    let Some(n) = ranks else { return run_lmp(dir, script) };
+    let mpirun = std::env::var("DCONE_MPIRUN").unwrap_or_else(|_| "mpirun".to_string());
+    let out = Command::new(&mpirun)
+        .args(["-np", &n.to_string(), &lmp_binary(), "-in", script, "-log", "log.lammps", "-screen", "none", "-nocite"])
+        .current_dir(dir)
+        .env("OMP_NUM_THREADS", "1")
+        .output()
+        .map_err(|e| Error::External { program: mpirun.clone(), message: format!("cannot start ({e}); install an MPI (Debian: openmpi-bin) or set DCONE_MPIRUN") })?;
+    let log = std::fs::read_to_string(dir.join("log.lammps")).unwrap_or_default();
+    if !out.status.success() || log.contains("ERROR") {
+        let what = log.lines().find(|l| l.contains("ERROR")).map(str::to_string).unwrap_or_else(|| String::from_utf8_lossy(&out.stderr).lines().last().unwrap_or("no ERROR line").to_string());
+        return Err(Error::External { program: mpirun, message: format!("{script} failed in {}: {what}", dir.display()) });
+    }
+    Ok(log)
+}
+
 /// As [`run_lmp`], but a run that LAMMPS ended with an error still returns
 /// its log, with the error beside it (a failing baseline is shown failing).
 pub fn run_lmp_keep_log(dir: &Path, script: &str) -> Result<(String, Option<Error>)> {

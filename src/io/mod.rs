@@ -1,6 +1,7 @@
 //! Reading and writing files: LAMMPS data files and input scripts, force
 //! listings.
 pub mod lammps_data;
+pub mod lammps_md;
 pub mod lammps_script;
 pub mod lammps_run;
 pub mod snapshot;

@@ -26,6 +26,57 @@ pub struct Scene {
     /// The continuation schedule of `dcone run`.
     #[serde(default)]
     pub run: RunSpec,
+    /// Displacement-controlled molecular dynamics (`dcone md`).
+    #[serde(default)]
+    pub md: MdSpec,
+}
+
+/// `dcone md` (`[md]`): the paper's pulling protocol. The tip moves along
+/// -z at constant speed (x and y held, as LAMMPS' `fix move`), the ring is
+/// fixed, every other vertex follows Langevin dynamics (BAOAB, unit masses,
+/// k_B = 1). Lennard-Jones units: time in tau.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct MdSpec {
+    /// Time step (tau).
+    pub dt: f64,
+    /// Thermostat temperature (epsilon / k_B); 0 with `gamma = 0` is plain
+    /// velocity Verlet (NVE for the mobile vertices).
+    pub temperature: f64,
+    /// Friction (1/tau); LAMMPS' `fix langevin ... damp` is 1/gamma.
+    pub gamma: f64,
+    /// Tip speed V along -z (sigma/tau); the paper uses 0.002, 0.005 and 0.01.
+    pub velocity: f64,
+    /// Seed of the thermostat's noise.
+    pub seed: u64,
+    /// Steps to run (the command line's --steps overrides it); without it the
+    /// run stops when the tip has moved `max_z`.
+    pub steps: Option<usize>,
+    /// Stop when the tip displacement reaches this (sigma).
+    pub max_z: Option<f64>,
+    /// A row of curve.csv every this many steps (its force_avg averages them).
+    pub every: usize,
+    /// A frame of traj.dump every this many steps (0 = none).
+    pub dump_every: usize,
+    /// Seconds between checkpoints.
+    pub checkpoint_seconds: f64,
+}
+
+impl Default for MdSpec {
+    fn default() -> Self {
+        MdSpec {
+            dt: 5e-4,
+            temperature: 1e-4,
+            gamma: 0.1,
+            velocity: 0.01,
+            seed: 1,
+            steps: None,
+            max_z: None,
+            every: 1000,
+            dump_every: 20_000,
+            checkpoint_seconds: 60.0,
+        }
+    }
 }
 
 /// What the continuation prescribes at each step.

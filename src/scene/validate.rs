@@ -73,9 +73,37 @@ impl RunSpec {
     }
 }
 
+impl MdSpec {
+    pub fn validate(&self) -> Result<()> {
+        positive("md.dt", self.dt)?;
+        if self.dt > 0.01 {
+            return Err(Error::invalid("md.dt", self.dt, "0 < dt <= 0.01 tau (the bonds' period is about 0.006 tau at k = 5.7e5)"));
+        }
+        for (f, v) in [("md.temperature", self.temperature), ("md.gamma", self.gamma), ("md.velocity", self.velocity)] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(Error::invalid(f, v, "a finite number >= 0"));
+            }
+        }
+        if self.temperature > 0.0 && self.gamma == 0.0 {
+            return Err(Error::invalid("md.gamma", 0.0, "> 0 when md.temperature > 0 (the thermostat needs a friction)"));
+        }
+        if self.steps == Some(0) {
+            return Err(Error::invalid("md.steps", 0, ">= 1"));
+        }
+        if let Some(z) = self.max_z {
+            positive("md.max_z", z)?;
+        }
+        if self.every == 0 {
+            return Err(Error::invalid("md.every", 0, ">= 1 step"));
+        }
+        positive("md.checkpoint_seconds", self.checkpoint_seconds)
+    }
+}
+
 impl Scene {
     pub fn validate(&self) -> Result<()> {
         self.run.validate()?;
+        self.md.validate()?;
         let s = &self.sheet;
         positive("sheet.radius", s.radius)?;
         positive("sheet.spacing", s.spacing)?;

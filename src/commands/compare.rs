@@ -1,0 +1,203 @@
+//! `dcone compare DIR...`: quasi-static and MD curves in one F(z) chart, the
+//! quasi-static curve as the reference, and per MD run its velocity, its
+//! mean excess force over the quasi-static curve before the d-cone, and
+//! where its force drops (its d-cone) against the quasi-static `dcone`
+//! event; the excess extrapolated to V -> 0 by a least-squares line.
+use super::cli::CompareArgs;
+use crate::io::write_atomic;
+use crate::plot::{line_chart, Chart, Series};
+use anyhow::{bail, Context};
+use serde::Serialize;
+use std::path::Path;
+
+/// A curve read by column name: any dcone curve.csv (run, md, imported).
+pub struct Curve {
+    pub name: String,
+    pub md: bool,
+    pub velocity: f64,
+    /// (z, F): F is force_avg for MD, force otherwise.
+    pub points: Vec<(f64, f64)>,
+    /// The quasi-static d-cone (z, F) from events.json.
+    pub dcone: Option<(f64, f64)>,
+}
+
+pub fn read_curve(dir: &Path) -> anyhow::Result<Curve> {
+    let path = dir.join("curve.csv");
+    let text = std::fs::read_to_string(&path).map_err(|e| crate::Error::io(&path, e))?;
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
+    let col = |k: &str| header.iter().position(|h| *h == k);
+    let md = col("force_avg").is_some();
+    let (Some(iz), Some(iforce)) = (col("z"), col(if md { "force_avg" } else { "force" })) else {
+        bail!("{}: the header {:?} has no z and force columns (a curve.csv of dcone run, md or import-lammps)", path.display(), header.join(","));
+    };
+    let mut points = Vec::new();
+    for l in lines {
+        let c: Vec<&str> = l.split(',').collect();
+        if let (Some(z), Some(f)) = (c.get(iz).and_then(|v| v.parse::<f64>().ok()), c.get(iforce).and_then(|v| v.parse::<f64>().ok())) {
+            if z.is_finite() && f.is_finite() {
+                points.push((z, f));
+            }
+        }
+    }
+    let json = |name: &str| std::fs::read_to_string(dir.join(name)).ok().and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok());
+    let velocity = json("md.json").and_then(|v| v["velocity"].as_f64()).unwrap_or(f64::NAN);
+    let dcone = json("events.json").and_then(|v| {
+        v.as_array()?.iter().find(|e| e["kind"] == "dcone").map(|e| (e["z"].as_f64().unwrap_or(f64::NAN), e["force"].as_f64().unwrap_or(f64::NAN)))
+    });
+    Ok(Curve { name: dir.display().to_string(), md, velocity, points, dcone })
+}
+
+/// The quasi-static branch before the d-cone: the rows in order up to the
+/// first beyond `z_c` (the snap), sorted by z.
+pub fn reference_branch(qs: &Curve) -> Vec<(f64, f64)> {
+    let zc = qs.dcone.map_or(f64::INFINITY, |d| d.0);
+    let mut b: Vec<(f64, f64)> = qs.points.iter().copied().take_while(|p| p.0 <= zc).collect();
+    b.sort_by(|a, c| a.0.total_cmp(&c.0));
+    b
+}
+
+/// Linear interpolation in a z-sorted branch (None outside it).
+pub fn interpolate(branch: &[(f64, f64)], z: f64) -> Option<f64> {
+    let k = branch.partition_point(|p| p.0 < z);
+    if k == 0 || k == branch.len() {
+        return (branch.first().map(|p| p.0) == Some(z)).then(|| branch[0].1);
+    }
+    let (a, b) = (branch[k - 1], branch[k]);
+    Some(a.1 + (b.1 - a.1) * (z - a.0) / (b.0 - a.0).max(f64::MIN_POSITIVE))
+}
+
+/// The MD d-cone: the peak of force_avg before it first falls below `drop`
+/// times its running maximum (None without such a drop).
+pub fn force_drop(points: &[(f64, f64)], drop: f64) -> Option<(f64, f64)> {
+    let mut peak = (f64::NAN, f64::NEG_INFINITY);
+    for (k, &p) in points.iter().enumerate() {
+        if p.1 > peak.1 {
+            peak = p;
+        } else if k > 2 && peak.1 > 0.0 && p.1 < drop * peak.1 {
+            return Some(peak);
+        }
+    }
+    None
+}
+
+#[derive(Serialize)]
+pub struct MdComparison {
+    pub dir: String,
+    pub velocity: f64,
+    /// Mean of force_avg - F_qs(z) over the z both cover before the d-cone.
+    pub excess_force: f64,
+    /// The same, relative to the mean quasi-static force there.
+    pub excess_relative: f64,
+    pub rows_compared: usize,
+    /// Where the MD force peaks before its drop (null: no drop).
+    pub dcone_z: Option<f64>,
+    pub dcone_force: Option<f64>,
+}
+
+#[derive(Serialize)]
+pub struct Comparison {
+    pub reference: String,
+    pub reference_dcone_z: Option<f64>,
+    pub reference_dcone_force: Option<f64>,
+    pub md: Vec<MdComparison>,
+    /// Excess force extrapolated to V -> 0 (null: fewer than two velocities).
+    pub excess_at_zero_velocity: Option<f64>,
+    /// d(excess)/dV of the same fit.
+    pub excess_slope: Option<f64>,
+}
+
+pub fn compare(curves: &[Curve], drop: f64) -> anyhow::Result<Comparison> {
+    let Some(qs) = curves.iter().find(|c| !c.md) else { bail!("no quasi-static run among the directories (a `dcone run` or an imported force-step log)") };
+    let branch = reference_branch(qs);
+    let mut md = Vec::new();
+    for c in curves.iter().filter(|c| c.md) {
+        let peak = force_drop(&c.points, drop);
+        let z_end = peak.map_or(f64::INFINITY, |p| p.0).min(qs.dcone.map_or(f64::INFINITY, |d| d.0));
+        let pairs: Vec<(f64, f64)> = c.points.iter().filter(|p| p.0 > 0.0 && p.0 <= z_end).filter_map(|p| interpolate(&branch, p.0).map(|q| (p.1, q))).collect();
+        let n = pairs.len().max(1) as f64;
+        let excess = pairs.iter().map(|(f, q)| f - q).sum::<f64>() / n;
+        let mean_q = pairs.iter().map(|(_, q)| q).sum::<f64>() / n;
+        md.push(MdComparison {
+            dir: c.name.clone(),
+            velocity: c.velocity,
+            excess_force: if pairs.is_empty() { f64::NAN } else { excess },
+            excess_relative: if pairs.is_empty() { f64::NAN } else { excess / mean_q },
+            rows_compared: pairs.len(),
+            dcone_z: peak.map(|p| p.0),
+            dcone_force: peak.map(|p| p.1),
+        });
+    }
+    // least squares excess = a + b V over the runs with a velocity
+    let fit: Vec<(f64, f64)> = md.iter().filter(|m| m.velocity.is_finite() && m.excess_force.is_finite()).map(|m| (m.velocity, m.excess_force)).collect();
+    let mut distinct: Vec<f64> = fit.iter().map(|p| p.0).collect();
+    distinct.sort_by(f64::total_cmp);
+    distinct.dedup();
+    let (a, b) = if distinct.len() >= 2 {
+        let n = fit.len() as f64;
+        let (sx, sy) = (fit.iter().map(|p| p.0).sum::<f64>(), fit.iter().map(|p| p.1).sum::<f64>());
+        let sxx = fit.iter().map(|p| p.0 * p.0).sum::<f64>();
+        let sxy = fit.iter().map(|p| p.0 * p.1).sum::<f64>();
+        let b = (n * sxy - sx * sy) / (n * sxx - sx * sx);
+        (Some((sy - b * sx) / n), Some(b))
+    } else {
+        (None, None)
+    };
+    Ok(Comparison {
+        reference: qs.name.clone(),
+        reference_dcone_z: qs.dcone.map(|d| d.0),
+        reference_dcone_force: qs.dcone.map(|d| d.1),
+        md,
+        excess_at_zero_velocity: a,
+        excess_slope: b,
+    })
+}
+
+fn chart(out: &Path, stem: &str, curves: &[Curve], cmp: &Comparison, scale: f64, x_label: &str) -> anyhow::Result<()> {
+    let mut series: Vec<Series> = curves
+        .iter()
+        .map(|c| {
+            let name = if c.md { format!("MD V = {} ({})", c.velocity, c.name) } else { format!("quasi-static ({})", c.name) };
+            Series::line(&name, c.points.iter().map(|p| (p.0 / scale, p.1)).collect())
+        })
+        .collect();
+    if let (Some(z), Some(f)) = (cmp.reference_dcone_z, cmp.reference_dcone_force) {
+        series.push(Series::markers("quasi-static d-cone", vec![(z / scale, f)]));
+    }
+    let peaks: Vec<(f64, f64)> = cmp.md.iter().filter_map(|m| Some((m.dcone_z? / scale, m.dcone_force?))).collect();
+    if !peaks.is_empty() {
+        series.push(Series::markers("MD force drop", peaks));
+    }
+    let ch = Chart { title: "force against tip displacement: quasi-static and MD", x_label, y_label: "F (epsilon/sigma)", log_x: false, log_y: false, legend_upper: true };
+    line_chart(&out.join(stem), &ch, &series)?;
+    Ok(())
+}
+
+pub fn run(a: CompareArgs) -> anyhow::Result<()> {
+    let curves: Vec<Curve> = a.dirs.iter().map(|d| read_curve(d)).collect::<anyhow::Result<_>>()?;
+    let cmp = compare(&curves, a.drop)?;
+    std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
+    chart(&a.out, "compare_force_z", &curves, &cmp, 1.0, "z (sigma)")?;
+    chart(&a.out, "compare_force_z_over_d", &curves, &cmp, a.spacing, "z / d")?;
+    let mut csv = String::from("dir,velocity,excess_force,excess_relative,rows_compared,dcone_z,dcone_force,reference_dcone_z,reference_dcone_force\n");
+    let opt = |v: Option<f64>| v.map_or("nan".to_string(), |x| format!("{x:.10e}"));
+    for m in &cmp.md {
+        csv.push_str(&format!(
+            "{},{},{:.10e},{:.10e},{},{},{},{},{}\n",
+            m.dir, m.velocity, m.excess_force, m.excess_relative, m.rows_compared, opt(m.dcone_z), opt(m.dcone_force), opt(cmp.reference_dcone_z), opt(cmp.reference_dcone_force)
+        ));
+    }
+    write_atomic(&a.out.join("compare.csv"), &csv)?;
+    write_atomic(&a.out.join("compare.json"), &serde_json::to_string_pretty(&cmp)?)?;
+    println!("reference (quasi-static): {}; d-cone at z = {} F = {}", cmp.reference, opt(cmp.reference_dcone_z), opt(cmp.reference_dcone_force));
+    println!("{:<40} {:>10} {:>14} {:>10} {:>12} {:>12}", "MD run", "V", "excess F", "rel.", "dcone z", "dcone F");
+    for m in &cmp.md {
+        println!("{:<40} {:>10} {:>14.6} {:>10.3e} {:>12} {:>12}", m.dir, m.velocity, m.excess_force, m.excess_relative, opt(m.dcone_z), opt(m.dcone_force));
+    }
+    match (cmp.excess_at_zero_velocity, cmp.excess_slope) {
+        (Some(a0), Some(b)) => println!("excess force extrapolated to V -> 0: {a0:.6} (slope {b:.4} per unit V)"),
+        _ => println!("excess force extrapolated to V -> 0: needs MD runs at two or more velocities"),
+    }
+    println!("wrote {0}/compare_force_z.png (.svg), {0}/compare_force_z_over_d.png, {0}/compare.csv, {0}/compare.json", a.out.display());
+    Ok(())
+}
