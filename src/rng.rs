@@ -23,13 +23,6 @@ impl SplitMix64 {
     pub fn state(&self) -> u64 {
         self.0
     }
-    /// Two independent standard normal numbers (Box-Muller).
-    pub fn normal_pair(&mut self) -> (f64, f64) {
-        // 1 - u is in (0, 1]: the logarithm is finite
-        let r = (-2.0 * (1.0 - self.uniform()).ln()).sqrt();
-        let t = std::f64::consts::TAU * self.uniform();
-        (r * t.cos(), r * t.sin())
-    }
     /// Uniform in `[-1, 1)`.
     pub fn uniform_pm1(&mut self) -> f64 {
         2.0 * self.uniform() - 1.0

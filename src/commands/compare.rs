@@ -57,14 +57,55 @@ pub fn reference_branch(qs: &Curve) -> Vec<(f64, f64)> {
     b
 }
 
-/// Linear interpolation in a z-sorted branch (None outside it).
+/// Monotone cubic (Fritsch-Carlson PCHIP) interpolation in a z-sorted
+/// branch (None outside it): F(z) is convex up to the d-cone, and a chord
+/// between the reference's coarse rows would lie above it by up to 1 %.
 pub fn interpolate(branch: &[(f64, f64)], z: f64) -> Option<f64> {
-    let k = branch.partition_point(|p| p.0 < z);
-    if k == 0 || k == branch.len() {
-        return (branch.first().map(|p| p.0) == Some(z)).then(|| branch[0].1);
+    let n = branch.len();
+    if n == 0 || z < branch[0].0 || z > branch[n - 1].0 {
+        return None;
     }
+    if n == 1 {
+        return Some(branch[0].1);
+    }
+    let k = branch.partition_point(|p| p.0 <= z).clamp(1, n - 1);
+    let h = |i: usize| branch[i + 1].0 - branch[i].0;
+    let secant = |i: usize| (branch[i + 1].1 - branch[i].1) / h(i).max(f64::MIN_POSITIVE);
+    let slope = |i: usize| -> f64 {
+        if i == 0 {
+            return secant(0);
+        }
+        if i == n - 1 {
+            return secant(n - 2);
+        }
+        let (d0, d1) = (secant(i - 1), secant(i));
+        if d0 * d1 <= 0.0 {
+            return 0.0;
+        }
+        let (w1, w2) = (2.0 * h(i) + h(i - 1), h(i) + 2.0 * h(i - 1));
+        (w1 + w2) / (w1 / d0 + w2 / d1)
+    };
     let (a, b) = (branch[k - 1], branch[k]);
-    Some(a.1 + (b.1 - a.1) * (z - a.0) / (b.0 - a.0).max(f64::MIN_POSITIVE))
+    let hk = (b.0 - a.0).max(f64::MIN_POSITIVE);
+    let t = (z - a.0) / hk;
+    let (h00, h10, h01, h11) = (2.0 * t * t * t - 3.0 * t * t + 1.0, t * t * t - 2.0 * t * t + t, -2.0 * t * t * t + 3.0 * t * t, t * t * t - t * t);
+    Some(h00 * a.1 + h10 * hk * slope(k - 1) + h01 * b.1 + h11 * hk * slope(k))
+}
+
+#[cfg(test)]
+mod tests {
+    /// PCHIP of a convex cubic sampled coarsely: within 1e-3 where a chord is off by 2 %.
+    #[test]
+    fn monotone_cubic_follows_a_convex_curve() {
+        let f = |z: f64| z * z * z + z;
+        let branch: Vec<(f64, f64)> = (0..=8).map(|k| (0.25 * k as f64, f(0.25 * k as f64))).collect();
+        for j in 1..80 {
+            let z = 0.025 * j as f64;
+            let v = super::interpolate(&branch, z).unwrap();
+            assert!((v - f(z)).abs() < 1e-3 * f(z).max(1.0), "z {z}: {v} vs {}", f(z));
+        }
+        assert_eq!(super::interpolate(&branch, 2.5), None);
+    }
 }
 
 /// The MD d-cone: the peak of force_avg before it first falls below `drop`

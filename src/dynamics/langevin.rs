@@ -1,7 +1,8 @@
 //! The Langevin integrator of `dcone md`: BAOAB (Leimkuhler and Matthews
 //! 2013) with unit masses and k_B = 1,
 //! `v += dt/2 f; x += dt/2 v; v = c1 v + c2 xi; x += dt/2 v; f = f(x); v += dt/2 f`,
-//! `c1 = exp(-gamma dt)`, `c2 = sqrt((1 - c1^2) T)`, `xi` standard normal.
+//! `c1 = exp(-gamma dt)`, `c2 = sqrt((1 - c1^2) T)`, `xi` of unit variance
+//! (see [`ornstein_uhlenbeck`]).
 //! Without the thermostat (`gamma = 0`) the two half drifts are one drift and
 //! the step is velocity Verlet exactly as LAMMPS' `fix nve` performs it.
 //! The kernel knows nothing of the sheet: `frozen` vertices (the tip, whose
@@ -26,17 +27,17 @@ impl Thermostat {
     }
 }
 
-/// The O step on every coordinate: `v = c1 v + c2 xi`. The noise is drawn in
-/// coordinate order, so a seed gives the same trajectory on any thread count.
+/// The O step on every coordinate: `v = c1 v + c2 xi`. As in LAMMPS'
+/// `fix langevin`, `xi` is uniform with the unit variance of a standard
+/// normal (`sqrt(3) (2u - 1)`): one draw per coordinate instead of a
+/// logarithm and a sine, a quarter of a small sheet's step; over the
+/// `1 / (gamma dt)` steps of a friction time (2e4 at the paper's values)
+/// the summed noise is Gaussian. The noise is drawn in coordinate order, so
+/// a seed gives the same trajectory on any thread count.
 pub fn ornstein_uhlenbeck(v: &mut [f64], t: &Thermostat, rng: &mut SplitMix64) {
-    let mut k = 0;
-    while k < v.len() {
-        let (a, b) = rng.normal_pair();
-        v[k] = t.c1 * v[k] + t.c2 * a;
-        if k + 1 < v.len() {
-            v[k + 1] = t.c1 * v[k + 1] + t.c2 * b;
-        }
-        k += 2;
+    let scale = t.c2 * 3f64.sqrt();
+    for vi in v.iter_mut() {
+        *vi = t.c1 * *vi + scale * rng.uniform_pm1();
     }
 }
 

@@ -36,7 +36,12 @@ pub fn run_lmp_ranks(dir: &Path, script: &str, ranks: Option<usize>) -> Result<S
         .map_err(|e| Error::External { program: mpirun.clone(), message: format!("cannot start ({e}); install an MPI (Debian: openmpi-bin) or set DCONE_MPIRUN") })?;
     let log = std::fs::read_to_string(dir.join("log.lammps")).unwrap_or_default();
     if !out.status.success() || log.contains("ERROR") {
-        let what = log.lines().find(|l| l.contains("ERROR")).map(str::to_string).unwrap_or_else(|| String::from_utf8_lossy(&out.stderr).lines().last().unwrap_or("no ERROR line").to_string());
+        let what = log.lines().find(|l| l.contains("ERROR")).map(str::to_string).unwrap_or_else(|| {
+            // mpirun's own complaints come between lines of dashes
+            let err = String::from_utf8_lossy(&out.stderr);
+            let text: Vec<&str> = err.lines().map(str::trim).filter(|l| !l.is_empty() && !l.starts_with("---")).take(3).collect();
+            if text.is_empty() { "no ERROR line; see log.lammps".to_string() } else { text.join(" ") }
+        });
         return Err(Error::External { program: mpirun, message: format!("{script} failed in {}: {what}", dir.display()) });
     }
     Ok(log)
