@@ -237,3 +237,53 @@ fn a_stopped_md_run_resumes_to_the_identical_curve() {
     let o = Command::new(exe).args(["md", scene_path.to_str().unwrap(), "--out", dir.join("whole").to_str().unwrap(), "--steps", "4000"]).output().unwrap();
     assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("--resume"), "an existing run is not overwritten");
 }
+
+/// `dcone compare` on curves with a known answer: a quasi-static F = 1e4 z^3
+/// up to its d-cone at z = 2, MD curves at V = 0.01 and 0.005 lying
+/// 50 + 2e4 V above it and dropping to 30 % past z = 2.1: the excess of each
+/// run, its force drop and the extrapolation to V -> 0 (50) come back.
+#[test]
+fn compare_recovers_a_known_excess_and_its_zero_velocity_limit() {
+    use dcone::commands::compare::{compare, read_curve};
+    use dcone::continuation::curve::{to_csv, Row};
+    use dcone::dynamics::pull::{md_csv, MdRow};
+    let dir = tmp("compare");
+    let qs = |z: f64| 1e4 * z * z * z;
+    let qdir = dir.join("qs");
+    std::fs::create_dir_all(&qdir).unwrap();
+    let rows: Vec<Row> = (1..=40)
+        .map(|k| {
+            let z = 0.05 * k as f64;
+            Row { force: qs(z), z, z_over_d: z, stretch: 0.0, bend: 0.0, self_avoid: 0.0, hole: 0.0, total: 0.0, max_force: 0.0, iterations: 1, lambda_min: 1.0, status: "minimum".into(), lambda_rotation: f64::NAN, asymmetry: 0.0, wavenumber: 0, branch: "symmetric".into(), step: k }
+        })
+        .collect();
+    std::fs::write(qdir.join("curve.csv"), to_csv(&rows)).unwrap();
+    std::fs::write(qdir.join("events.json"), r#"[{"kind":"dcone","force":80000.0,"z":2.0,"step":40}]"#).unwrap();
+    let mut dirs = vec![qdir];
+    for v in [0.01, 0.005] {
+        let d = dir.join(format!("md{v}"));
+        std::fs::create_dir_all(&d).unwrap();
+        let rows: Vec<MdRow> = (0..=300)
+            .map(|k| {
+                let z = 0.01 * k as f64;
+                let f = if z <= 2.1 { qs(z) + 50.0 + 2e4 * v } else { 0.3 * qs(2.1) };
+                MdRow { step: k, time: 0.0, z, z_over_d: z, force: f, force_avg: f, hole_force_z: f, hole_force_avg: f, temperature: 0.0, stretch: 0.0, bend: 0.0, self_avoid: 0.0, hole: 0.0, kinetic: 0.0 }
+            })
+            .collect();
+        std::fs::write(d.join("curve.csv"), md_csv(&rows)).unwrap();
+        std::fs::write(d.join("md.json"), format!("{{\"velocity\": {v}}}")).unwrap();
+        dirs.push(d);
+    }
+    let curves: Vec<_> = dirs.iter().map(|d| read_curve(d).unwrap()).collect();
+    let c = compare(&curves, 0.8).unwrap();
+    assert_eq!(c.reference_dcone_z, Some(2.0));
+    for (m, v) in c.md.iter().zip([0.01, 0.005]) {
+        println!("V {}: excess {} (expected {}), drop at z {:?}", m.velocity, m.excess_force, 50.0 + 2e4 * v, m.dcone_z);
+        // PCHIP of the coarse cubic: within 0.5 of the offset
+        assert!((m.excess_force - (50.0 + 2e4 * v)).abs() < 0.5, "excess {}", m.excess_force);
+        assert!((m.dcone_z.unwrap() - 2.1).abs() < 1e-9);
+    }
+    let a0 = c.excess_at_zero_velocity.unwrap();
+    assert!((a0 - 50.0).abs() < 1.0, "extrapolated excess {a0}");
+    assert!((c.excess_slope.unwrap() - 2e4).abs() < 200.0);
+}

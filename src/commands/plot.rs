@@ -6,6 +6,16 @@ use crate::continuation::plots;
 use anyhow::Context;
 
 pub fn run(a: PlotArgs) -> anyhow::Result<()> {
+    if let Some(rows) = crate::dynamics::pull::read_md_csv(&a.dir.join("curve.csv"))? {
+        let title = std::fs::read_to_string(a.dir.join("md.json"))
+            .ok()
+            .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+            .and_then(|v| v["title"].as_str().map(str::to_string))
+            .unwrap_or_else(|| a.dir.display().to_string());
+        super::md::plot(&a.dir, &rows, &title)?;
+        println!("{0}/force_z.png {0}/force_z.svg", a.dir.display());
+        return Ok(());
+    }
     let rows = read_csv(&a.dir.join("curve.csv"))?;
     let ev_path = a.dir.join("events.json");
     let events: Vec<Event> = match std::fs::read_to_string(&ev_path) {

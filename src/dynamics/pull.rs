@@ -106,6 +106,39 @@ pub fn md_csv(rows: &[MdRow]) -> String {
     s
 }
 
+/// An MD `curve.csv` read back; `None` when the file is another kind of curve.
+pub fn read_md_csv(path: &std::path::Path) -> crate::Result<Option<Vec<MdRow>>> {
+    let text = std::fs::read_to_string(path).map_err(|e| crate::Error::io(path, e))?;
+    let mut lines = text.lines();
+    if lines.next() != Some(MD_COLUMNS.join(",").as_str()) {
+        return Ok(None);
+    }
+    let mut rows = Vec::new();
+    for (k, l) in lines.enumerate() {
+        let v: Vec<f64> = l.split(',').map(|c| c.parse::<f64>()).collect::<std::result::Result<_, _>>().map_err(|_| crate::Error::invalid(&format!("{} line {}", path.display(), k + 2), l, "a row written by dcone md"))?;
+        if v.len() != MD_COLUMNS.len() {
+            return Err(crate::Error::invalid(&format!("{} line {}", path.display(), k + 2), l, format!("{} columns", MD_COLUMNS.len())));
+        }
+        rows.push(MdRow {
+            step: v[0] as u64,
+            time: v[1],
+            z: v[2],
+            z_over_d: v[3],
+            force: v[4],
+            force_avg: v[5],
+            hole_force_z: v[6],
+            hole_force_avg: v[7],
+            temperature: v[8],
+            stretch: v[9],
+            bend: v[10],
+            self_avoid: v[11],
+            hole: v[12],
+            kinetic: v[13],
+        });
+    }
+    Ok(Some(rows))
+}
+
 /// The protocol on one model.
 pub struct Pull<'m> {
     pub model: &'m Model,
