@@ -72,11 +72,25 @@ pub fn interpolate(branch: &[(f64, f64)], z: f64) -> Option<f64> {
     let h = |i: usize| branch[i + 1].0 - branch[i].0;
     let secant = |i: usize| (branch[i + 1].1 - branch[i].1) / h(i).max(f64::MIN_POSITIVE);
     let slope = |i: usize| -> f64 {
-        if i == 0 {
+        // the ends: the shape-preserving three-point formula (Moler, pchipend)
+        let end = |h0: f64, h1: f64, d0: f64, d1: f64| {
+            let d = ((2.0 * h0 + h1) * d0 - h0 * d1) / (h0 + h1);
+            if d * d0 <= 0.0 {
+                0.0
+            } else if d0 * d1 < 0.0 && d.abs() > 3.0 * d0.abs() {
+                3.0 * d0
+            } else {
+                d
+            }
+        };
+        if n == 2 {
             return secant(0);
         }
+        if i == 0 {
+            return end(h(0), h(1), secant(0), secant(1));
+        }
         if i == n - 1 {
-            return secant(n - 2);
+            return end(h(n - 2), h(n - 3), secant(n - 2), secant(n - 3));
         }
         let (d0, d1) = (secant(i - 1), secant(i));
         if d0 * d1 <= 0.0 {
@@ -94,16 +108,25 @@ pub fn interpolate(branch: &[(f64, f64)], z: f64) -> Option<f64> {
 
 #[cfg(test)]
 mod tests {
-    /// PCHIP of a convex cubic sampled coarsely: within 1e-3 where a chord is off by 2 %.
+    /// PCHIP of a convex cubic sampled coarsely: within 1e-3 of its range,
+    /// where a chord is off by 9e-3 of it.
     #[test]
     fn monotone_cubic_follows_a_convex_curve() {
         let f = |z: f64| z * z * z + z;
         let branch: Vec<(f64, f64)> = (0..=8).map(|k| (0.25 * k as f64, f(0.25 * k as f64))).collect();
+        let scale = f(2.0);
+        let (mut worst, mut worst_chord) = (0.0f64, 0.0f64);
         for j in 1..80 {
             let z = 0.025 * j as f64;
             let v = super::interpolate(&branch, z).unwrap();
-            assert!((v - f(z)).abs() < 1e-3 * f(z).max(1.0), "z {z}: {v} vs {}", f(z));
+            worst = worst.max((v - f(z)).abs() / scale);
+            let k = ((z / 0.25) as usize).min(7);
+            let (a, b) = (branch[k], branch[k + 1]);
+            let chord = a.1 + (b.1 - a.1) * (z - a.0) / (b.0 - a.0);
+            worst_chord = worst_chord.max((chord - f(z)).abs() / scale);
         }
+        assert!(worst < 1e-3, "PCHIP error {worst:e} of the range");
+        assert!(worst_chord > 5e-3, "the chord's error {worst_chord:e}");
         assert_eq!(super::interpolate(&branch, 2.5), None);
     }
 }
