@@ -153,7 +153,8 @@ fn mutate(text: &str, m: &Mutation) -> String {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 64, failure_persistence: None, ..ProptestConfig::default() })]
+    // a fixed seed keeps CI reproducible; DCONE_FUZZ_SEED=N explores other cases
+    #![proptest_config(ProptestConfig { cases: 64, failure_persistence: None, rng_seed: fuzz_seed(), ..ProptestConfig::default() })]
 
     #[test]
     fn mutated_scene_files_never_panic_hang_or_pass_off_non_finite_numbers(m in mutation(), m2 in mutation()) {
@@ -174,6 +175,31 @@ proptest! {
         std::fs::write(&scene, BASE_SCENE).unwrap();
         check(&scene, Some(&path));
     }
+}
+
+fn fuzz_seed() -> proptest::test_runner::RngSeed {
+    proptest::test_runner::RngSeed::Fixed(std::env::var("DCONE_FUZZ_SEED").ok().and_then(|s| s.parse().ok()).unwrap_or(20261216))
+}
+
+/// Found by the fuzzing: a dihedral line duplicated (here in place of the
+/// one before it) gave an edge two hinges and panicked in the bend term; it
+/// is refused, naming the edge and the entries.
+#[test]
+fn a_duplicated_dihedral_is_refused() {
+    let base = base_data();
+    let lines: Vec<&str> = base.lines().collect();
+    let at = lines.iter().position(|l| l.trim() == "Dihedrals").expect("Dihedrals section") + 2;
+    let mut m: Vec<&str> = lines.clone();
+    m[at] = lines[at + 1];
+    let d = dir();
+    let path = d.join("dup-dihedral.data");
+    std::fs::write(&path, m.join("\n") + "\n").unwrap();
+    let scene = d.join("dup-scene.toml");
+    std::fs::write(&scene, BASE_SCENE).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_dcone")).args(["eval", scene.to_str().unwrap(), "--lammps-data", path.to_str().unwrap()]).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("two dihedrals share the edge") && err.contains("entries 1 and 2"), "{err}");
 }
 
 /// The base scene exported as a LAMMPS data file by dcone itself.

@@ -132,13 +132,16 @@ mod tests {
 }
 
 /// The MD d-cone: the peak of force_avg before it first falls below `drop`
-/// times its running maximum (None without such a drop).
+/// times its running maximum, counting only peaks above half the run's
+/// largest force (the start's thermal noise is no d-cone); None without
+/// such a drop.
 pub fn force_drop(points: &[(f64, f64)], drop: f64) -> Option<(f64, f64)> {
+    let top = points.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
     let mut peak = (f64::NAN, f64::NEG_INFINITY);
-    for (k, &p) in points.iter().enumerate() {
+    for &p in points {
         if p.1 > peak.1 {
             peak = p;
-        } else if k > 2 && peak.1 > 0.0 && p.1 < drop * peak.1 {
+        } else if peak.1 >= 0.5 * top && peak.1 > 0.0 && p.1 < drop * peak.1 {
             return Some(peak);
         }
     }

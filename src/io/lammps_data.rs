@@ -127,11 +127,27 @@ impl LammpsData {
             bonds.push([i.min(j), i.max(j)]);
             rest.push(self.bond_coeffs.get(&t).map_or(default_rest, |c| c.1));
         }
+        let mut edges: HashMap<[usize; 2], usize> = HashMap::new();
+        for (k, b) in bonds.iter().enumerate() {
+            if let Some(first) = edges.insert(*b, k) {
+                let id = |v: usize| sheet[v].0;
+                return Err(parse_err(p, 0, format!("atoms {} and {} are bonded twice (Bonds entries {} and {})", id(b[0]), id(b[1]), first + 1, k + 1)));
+            }
+        }
         let mut hinges = Vec::with_capacity(self.dihedrals.len());
-        for &(_, q) in &self.dihedrals {
+        // one hinge per shared edge j-k: a second is a duplicated dihedral
+        let mut central: HashMap<[usize; 2], usize> = HashMap::new();
+        for (k, &(_, q)) in self.dihedrals.iter().enumerate() {
             let mut h = [0; 4];
             for s in 0..4 {
                 h[s] = sheet_index(q[s], "a dihedral")?;
+            }
+            if let Some(first) = central.insert([h[1].min(h[2]), h[1].max(h[2])], k) {
+                return Err(parse_err(
+                    p,
+                    0,
+                    format!("two dihedrals share the edge {}-{} (Dihedrals entries {} and {}); each edge has at most one hinge", q[1], q[2], first + 1, k + 1),
+                ));
             }
             hinges.push(h);
         }
