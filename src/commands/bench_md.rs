@@ -50,7 +50,7 @@ pub fn run(a: BenchMdArgs) -> anyhow::Result<()> {
         };
         let ratio = lammps / native;
         println!(
-            "{}: {} vertices, {} steps: native {:.3e} s/step, LAMMPS {:.3e} s/step: native is {}",
+            "{}: {} vertices, {} steps: native {:.3e} s/step, LAMMPS {:.3e} s/step: {}",
             path.display(),
             model.n_vertices(),
             a.steps,
