@@ -23,7 +23,15 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
     if let Some(n) = cli.threads {
         rayon::ThreadPoolBuilder::new().num_threads(n).build_global().context("setting the thread count")?;
     }
-    match cli.command {
+    // the command runs on a worker of the pool: the terms' parallel loops
+    // then start there directly, instead of each being handed from the
+    // main thread to a sleeping worker and waited for (about 0.1 ms per
+    // evaluation on a small sheet, as much as the evaluation itself)
+    rayon::scope(|_| dispatch(cli.command))
+}
+
+fn dispatch(command: Command) -> anyhow::Result<()> {
+    match command {
         Command::Eval(a) => eval::run(a),
         Command::ExportLammps(a) => export::run(a),
         Command::Minimize(a) => minimize::run(a),
