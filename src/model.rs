@@ -45,7 +45,7 @@ impl Energies {
             TermKind::Load => self.load,
         }
     }
-    fn slot(&mut self, k: TermKind) -> &mut f64 {
+    pub(crate) fn slot(&mut self, k: TermKind) -> &mut f64 {
         match k {
             TermKind::Stretch => &mut self.stretch,
             TermKind::Bend => &mut self.bend,

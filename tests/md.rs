@@ -12,25 +12,12 @@ use std::path::PathBuf;
 use std::process::Command;
 
 /// R = 5 (the paper's physics) over a hole of R_h = 2, started with noise.
-const SMALL: &str = r#"
-[sheet]
-radius = 5.0
-[initial]
-noise = 0.01
-seed = 3
-[stretch]
-k = 5.7e5
-[bend]
-J = 2850.0
-[self_avoid]
-epsilon = 100.0
-sigma = 1.0
-[hole]
-radius = 2.0
-"#;
+fn small_text() -> String {
+    format!("[sheet]\nradius = 5.0\n[initial]\nnoise = 0.01\nseed = 3\n{}\n[hole]\nradius = 2.0\n", common::PAPER_PHYSICS)
+}
 
 fn small(md: &str) -> Scene {
-    Scene::from_toml(&format!("{SMALL}\n[md]\n{md}\n")).expect("scene")
+    Scene::from_toml(&format!("{}\n[md]\n{md}\n", small_text())).expect("scene")
 }
 
 fn require_lmp() {
@@ -92,7 +79,7 @@ fn without_the_thermostat_the_energy_does_not_drift() {
 fn the_thermostat_gives_the_set_temperature() {
     let scene = Scene::from_toml(&format!(
         "{}\n[md]\ntemperature = 0.01\ngamma = 2.0\nvelocity = 0.0\ndt = 5e-4\n",
-        SMALL.replace("k = 5.7e5", "k = 5.7e3").replace("J = 2850.0", "J = 28.5").replace("noise = 0.01", "noise = 0.0")
+        small_text().replace("k = 5.7e5", "k = 5.7e3").replace("J = 2850.0", "J = 28.5").replace("noise = 0.01", "noise = 0.0")
     ))
     .expect("scene");
     let model = build_model(&scene);
@@ -189,7 +176,7 @@ fn the_exported_force_steps_reproduce_the_quasi_static_curve() {
     let dir = tmp("fsteps");
     std::fs::create_dir_all(&dir).unwrap();
     let scene_path = dir.join("scene.toml");
-    std::fs::write(&scene_path, format!("{}\n[md]\ntemperature = 1e-4\n[minimize]\nftol = 1e-7\n[run]\nstart = 50.0\nstep = 50.0\nmax_force = 200.0\n", SMALL.replace("noise = 0.01", "noise = 0.0"))).unwrap();
+    std::fs::write(&scene_path, format!("{}\n[md]\ntemperature = 1e-4\n[minimize]\nftol = 1e-7\n[run]\nstart = 50.0\nstep = 50.0\nmax_force = 200.0\n", small_text().replace("noise = 0.01", "noise = 0.0"))).unwrap();
     let exe = env!("CARGO_BIN_EXE_dcone");
     let out = Command::new(exe).args(["export-lammps", scene_path.to_str().unwrap(), "--out", dir.join("lmp").to_str().unwrap(), "--protocol", "force-steps", "--relax-steps", "200"]).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
@@ -215,7 +202,7 @@ fn a_stopped_md_run_resumes_to_the_identical_curve() {
     let dir = tmp("resume");
     std::fs::create_dir_all(&dir).unwrap();
     let scene_path = dir.join("scene.toml");
-    std::fs::write(&scene_path, format!("{SMALL}\n[md]\nevery = 500\ndump_every = 1000\n")).unwrap();
+    std::fs::write(&scene_path, format!("{}\n[md]\nevery = 500\ndump_every = 1000\n", small_text())).unwrap();
     let exe = env!("CARGO_BIN_EXE_dcone");
     let run = |out: &str, steps: &str, resume: bool| {
         let mut c = Command::new(exe);

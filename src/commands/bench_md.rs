@@ -19,9 +19,7 @@ pub fn run(a: BenchMdArgs) -> anyhow::Result<()> {
     let mut csv = String::from("scene,vertices,steps,native_s_per_step,lammps_s_per_step,native_speedup\n");
     let mut per_step = f64::NAN;
     for path in &scenes {
-        let mut scene = Scene::from_file(path)?;
-        scene.load.force = 0.0;
-        scene.load.pin_rotation = false;
+        let scene = super::md::pull_scene(Scene::from_file(path)?);
         let model = build_model(&scene);
         let x0 = model.mesh.positions.clone();
         let pull = Pull::new(&model, &scene.md, scene.sheet.spacing);

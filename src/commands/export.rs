@@ -36,12 +36,7 @@ pub fn run(a: ExportArgs) -> anyhow::Result<()> {
         None => String::new(),
         Some(Protocol::Pull) => {
             scene.md.validate()?;
-            let pull = crate::dynamics::pull::Pull::new(&model, &scene.md, scene.sheet.spacing);
-            let steps = match (scene.md.steps, scene.md.max_z) {
-                (Some(n), _) => n as u64,
-                (None, Some(z)) => pull.steps_for(z),
-                (None, None) => return Err(crate::Error::invalid("md.steps", "missing", "md.steps or md.max_z must end the pull").into()),
-            };
+            let steps = scene.md.total_steps()?;
             write_atomic(&a.out.join("in.md"), &lammps_md::md_script(&scene.md, tip_z0, steps))?;
             format!(",in.md}} (the pull: {steps} steps; `dcone import-lammps log.lammps traj.dump --out DIR` brings it back)")
         }

@@ -4,7 +4,8 @@
 //! `curve.csv` and `md.json`, an `in.force_steps` log a quasi-static
 //! `curve.csv` (force, z per step), dumps are joined into `traj.dump`.
 use super::cli::ImportArgs;
-use super::md::{plot, rows_from_log, MdSummary};
+use super::md::{plot, rows_from_log, summary};
+use crate::scene::MdSpec;
 use crate::continuation::curve::{to_csv, Row};
 use crate::dynamics::pull::md_csv;
 use crate::io::lammps_md::{force_steps, input_value};
@@ -73,25 +74,17 @@ pub fn run(a: ImportArgs) -> anyhow::Result<()> {
         write_atomic(&a.out.join("curve.csv"), &md_csv(&rows))?;
         let damp = input_value(&text, "fix thermostat", 6);
         let title = format!("{} (LAMMPS)", p.display());
-        let last = rows.last().expect("rows");
         let seconds = crate::io::lammps_run::loop_time(&text).unwrap_or(f64::NAN);
-        let summary = MdSummary {
-            scene: p.display().to_string(),
-            title: title.clone(),
-            engine: "lammps".into(),
+        // the protocol as in.md wrote it, read back from the commands the log echoes
+        let spec = MdSpec {
             velocity: input_value(&text, "fix pull tip move linear", 7).map_or(f64::NAN, |v| -v),
             dt: input_value(&text, "timestep", 1).unwrap_or(f64::NAN),
             temperature: input_value(&text, "fix thermostat", 4).unwrap_or(0.0),
             gamma: damp.map_or(0.0, |d| 1.0 / d),
             seed: input_value(&text, "fix thermostat", 7).map_or(0, |s| s as u64),
-            steps: last.step,
-            rows: rows.len(),
-            vertices: 0,
-            last_z: last.z,
-            last_force_avg: last.force_avg,
-            seconds,
-            seconds_per_step: seconds / last.step.max(1) as f64,
+            ..MdSpec::default()
         };
+        let summary = summary(&p.display().to_string(), "lammps", &spec, 0, &rows, seconds, &title);
         write_atomic(&a.out.join("md.json"), &serde_json::to_string_pretty(&summary)?)?;
         plot(&a.out, &rows, &title)?;
         println!("{}: {} MD rows (V = {}) -> {}/curve.csv, md.json, force_z.png", p.display(), rows.len(), summary.velocity, a.out.display());

@@ -5,8 +5,9 @@
 use super::cli::{Engine, MdArgs};
 use super::run::scene_changes;
 use crate::dynamics::pull::{md_csv, MdRow, Pull, PullState};
-use crate::io::lammps_md::{md_script, thermo_rows};
-use crate::io::snapshot::Snapshot;
+use crate::io::lammps_md::md_script;
+use crate::io::lammps_run::thermo_rows;
+use crate::io::snapshot::{dump_frame, Snapshot};
 use crate::io::{lammps_data, lammps_run, lammps_script, write_atomic};
 use crate::model::Model;
 use crate::plot::{line_chart, Chart, Series};
@@ -85,21 +86,18 @@ fn effective_spec(scene: &Scene, a: &MdArgs) -> anyhow::Result<MdSpec> {
     Ok(s)
 }
 
-fn total_steps(pull: &Pull) -> anyhow::Result<u64> {
-    match (pull.spec.steps, pull.spec.max_z) {
-        (Some(n), _) => Ok(n as u64),
-        (None, Some(z)) => Ok(pull.steps_for(z)),
-        (None, None) => Err(crate::Error::invalid("md.steps", "missing", "md.steps, md.max_z or --steps must end the run").into()),
-    }
-}
-
-/// The model of the pull: the scene's physics without the tip load (the tip
-/// is prescribed) and without `pin_rotation` (a quasi-static device; LAMMPS'
-/// pull has none), at the start's coordinates.
-fn md_model(a: &MdArgs) -> anyhow::Result<(Scene, Model, Vec<f64>)> {
-    let mut scene = Scene::from_file(&a.scene)?;
+/// The scene of the pull: its physics without the tip load (the tip is
+/// prescribed) and without `pin_rotation` (a quasi-static device; LAMMPS'
+/// pull has none).
+pub fn pull_scene(mut scene: Scene) -> Scene {
     scene.load.force = 0.0;
     scene.load.pin_rotation = false;
+    scene
+}
+
+/// The model of the pull at the start's coordinates.
+fn md_model(a: &MdArgs) -> anyhow::Result<(Scene, Model, Vec<f64>)> {
+    let scene = pull_scene(Scene::from_file(&a.scene)?);
     let model = match &a.lammps_data {
         Some(p) => build_model_from_lammps(&scene, &lammps_data::LammpsData::read(p)?)?,
         None => build_model(&scene),
@@ -142,11 +140,12 @@ pub fn run(a: MdArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn summary(a: &MdArgs, engine: &str, spec: &MdSpec, n: usize, rows: &[MdRow], seconds: f64, title: &str) -> MdSummary {
+/// `md.json` of a run of `scene` (a path, or the log it was imported from).
+pub fn summary(scene: &str, engine: &str, spec: &MdSpec, n: usize, rows: &[MdRow], seconds: f64, title: &str) -> MdSummary {
     let last = rows.last();
     let steps = last.map_or(0, |r| r.step);
     MdSummary {
-        scene: a.scene.display().to_string(),
+        scene: scene.to_string(),
         title: title.to_string(),
         engine: engine.into(),
         velocity: spec.velocity,
@@ -164,33 +163,12 @@ fn summary(a: &MdArgs, engine: &str, spec: &MdSpec, n: usize, rows: &[MdRow], se
     }
 }
 
-/// The trajectory frame of the sheet and the ring (LAMMPS `id type x y z`).
-fn dump_frame(model: &Model, x: &[f64], step: u64) -> String {
-    use std::fmt::Write as _;
-    let n = x.len() / 3;
-    let (lo, hi) = crate::io::bounds(x, &model.ring);
-    let mut s = String::with_capacity(60 * (n + model.ring.len()));
-    let _ = writeln!(s, "ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ATOMS\n{}\nITEM: BOX BOUNDS ss ss ss", n + model.ring.len());
-    for k in 0..3 {
-        let _ = writeln!(s, "{:?} {:?}", lo[k], hi[k]);
-    }
-    let _ = writeln!(s, "ITEM: ATOMS id type x y z");
-    for v in 0..n {
-        let _ = writeln!(s, "{} 1 {:?} {:?} {:?}", model.mesh.ids[v], x[3 * v], x[3 * v + 1], x[3 * v + 2]);
-    }
-    let max_id = model.mesh.ids.iter().copied().max().unwrap_or(0);
-    for (r, p) in model.ring.iter().enumerate() {
-        let _ = writeln!(s, "{} 2 {:?} {:?} {:?}", max_id + 1 + r, p[0], p[1], p[2]);
-    }
-    s
-}
-
 fn native(a: &MdArgs, scene: Scene, spec: MdSpec, model: &Model, x0: &[f64], dir: &Path, title: &str) -> anyhow::Result<MdSummary> {
     let t0 = Instant::now();
     let ck_path = dir.join("checkpoint.json");
     let pull = Pull::new(model, &spec, scene.sheet.spacing);
-    let steps = total_steps(&pull)?;
-    let (mut state, mut rows, mut dump_bytes, seconds_before) = if a.resume {
+    let steps = spec.total_steps()?;
+    let (mut state, mut rows, dump_bytes, seconds_before) = if a.resume {
         let text = std::fs::read_to_string(&ck_path).with_context(|| format!("--resume: there is no {} to continue; run without --resume to start", ck_path.display()))?;
         let ck: MdCheckpoint = serde_json::from_str(&text).with_context(|| format!("reading {}", ck_path.display()))?;
         if ck.format != FORMAT {
@@ -223,11 +201,11 @@ fn native(a: &MdArgs, scene: Scene, spec: MdSpec, model: &Model, x0: &[f64], dir
     use std::io::Seek as _;
     dump.seek(std::io::SeekFrom::End(0))?;
     let mut f = vec![0.0; model.n_dof()];
-    let mut m = pull.refresh(&state, &mut f);
+    let m0 = pull.refresh(&state, &mut f);
     if rows.is_empty() {
-        rows.push(pull.row(&mut state, &m));
+        rows.push(pull.row(&mut state, &m0));
         if spec.dump_every > 0 {
-            dump.write_all(dump_frame(model, &state.x, 0).as_bytes())?;
+            dump.write_all(dump_frame(&model.mesh.ids, &state.x, None, &model.ring, 0).as_bytes())?;
         }
     }
     let terminal = std::io::stderr().is_terminal() && !a.quiet;
@@ -242,16 +220,16 @@ fn native(a: &MdArgs, scene: Scene, spec: MdSpec, model: &Model, x0: &[f64], dir
     }
     let mut last_ck = Instant::now();
     let mut last_log = Instant::now();
-    let save = |state: &PullState, rows: &[MdRow], dump: &mut std::fs::File, seconds: f64| -> anyhow::Result<u64> {
+    let save = |state: &PullState, rows: &[MdRow], dump: &mut std::fs::File, seconds: f64| -> anyhow::Result<()> {
         dump.flush()?;
         let bytes = dump.metadata()?.len();
         write_atomic(&dir.join("curve.csv"), &md_csv(rows))?;
         let ck = MdCheckpoint { format: FORMAT.into(), scene: scene.clone(), spec: spec.clone(), steps, state: state.clone(), rows: rows.to_vec(), dump_bytes: bytes, seconds };
         write_atomic(&ck_path, &serde_json::to_string(&ck)?)?;
-        Ok(bytes)
+        Ok(())
     };
     while state.step < steps {
-        m = pull.step(&mut state, &mut f);
+        let m = pull.step(&mut state, &mut f);
         if !m.force.is_finite() || !m.energies.total.is_finite() {
             save(&state, &rows, &mut dump, seconds_before + t0.elapsed().as_secs_f64())?;
             bail!(
@@ -263,7 +241,7 @@ fn native(a: &MdArgs, scene: Scene, spec: MdSpec, model: &Model, x0: &[f64], dir
             );
         }
         if spec.dump_every > 0 && state.step % spec.dump_every as u64 == 0 {
-            dump.write_all(dump_frame(model, &state.x, state.step).as_bytes())?;
+            dump.write_all(dump_frame(&model.mesh.ids, &state.x, None, &model.ring, state.step).as_bytes())?;
         }
         if state.step % spec.every as u64 == 0 || state.step == steps {
             let r = pull.row(&mut state, &m);
@@ -282,21 +260,20 @@ fn native(a: &MdArgs, scene: Scene, spec: MdSpec, model: &Model, x0: &[f64], dir
             }
             // every row starts from caches and forces that depend on the
             // state alone: a run resumed from any row repeats the original
-            m = pull.refresh(&state, &mut f);
+            pull.refresh(&state, &mut f);
             if last_ck.elapsed().as_secs_f64() > spec.checkpoint_seconds {
-                dump_bytes = save(&state, &rows, &mut dump, seconds_before + t0.elapsed().as_secs_f64())?;
+                save(&state, &rows, &mut dump, seconds_before + t0.elapsed().as_secs_f64())?;
                 last_ck = Instant::now();
             }
         }
     }
-    let _ = (m, dump_bytes);
     let seconds = seconds_before + t0.elapsed().as_secs_f64();
     save(&state, &rows, &mut dump, seconds)?;
     if let Some(b) = bar {
         b.finish();
     }
     plot(dir, &rows, title)?;
-    Ok(summary(a, "native", &spec, model.n_vertices(), &rows, seconds, title))
+    Ok(summary(&a.scene.display().to_string(), "native", &spec, model.n_vertices(), &rows, seconds, title))
 }
 
 /// `force_z.png` / `.svg`: the pulling force (each row and its average) and the ring's force against z.
@@ -355,8 +332,7 @@ fn lammps(a: &MdArgs, scene: &Scene, spec: &MdSpec, model: &Model, x0: &[f64], d
         bail!("--resume works with the native engine; LAMMPS runs restart with its own `read_restart` (see in.md)");
     }
     model.check_start(x0)?;
-    let pull = Pull::new(model, spec, scene.sheet.spacing);
-    let steps = total_steps(&pull)?;
+    let steps = spec.total_steps()?;
     let ldir = dir.join("lammps");
     write_lammps_pull(scene, spec, model, x0, &ldir, steps, title)?;
     if !a.quiet {
@@ -371,5 +347,5 @@ fn lammps(a: &MdArgs, scene: &Scene, spec: &MdSpec, model: &Model, x0: &[f64], d
         std::fs::copy(ldir.join("traj.dump"), dir.join("traj.dump")).context("copying traj.dump")?;
     }
     plot(dir, &rows, title)?;
-    Ok(summary(a, "lammps", spec, model.n_vertices(), &rows, seconds, title))
+    Ok(summary(&a.scene.display().to_string(), "lammps", spec, model.n_vertices(), &rows, seconds, title))
 }

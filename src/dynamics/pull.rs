@@ -181,13 +181,7 @@ impl<'m> Pull<'m> {
             if term.kind() == TermKind::Hole {
                 hole_gz = f.iter().skip(2).step_by(3).sum::<f64>() - before;
             }
-            match term.kind() {
-                TermKind::Stretch => e.stretch += value,
-                TermKind::Bend => e.bend += value,
-                TermKind::SelfAvoid => e.self_avoid += value,
-                TermKind::Hole => e.hole += value,
-                TermKind::Load => e.load += value,
-            }
+            *e.slot(term.kind()) += value;
         }
         e.total = e.stretch + e.bend + e.self_avoid + e.hole;
         f.iter_mut().for_each(|v| *v = -*v);
@@ -267,6 +261,6 @@ impl<'m> Pull<'m> {
 
     /// Steps needed for the tip to move `z`.
     pub fn steps_for(&self, z: f64) -> u64 {
-        (z / (self.spec.velocity * self.spec.dt)).ceil().max(1.0) as u64
+        self.spec.steps_for(z)
     }
 }

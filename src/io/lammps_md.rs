@@ -99,43 +99,6 @@ pub fn force_steps_script(md: &MdSpec, forces: &[f64], tip_z0: f64, tip_on_axis:
     s
 }
 
-/// Every thermo row of a log, as (header, rows), one block after another
-/// with the same header joined.
-pub fn thermo_rows(log: &str) -> (Vec<String>, Vec<Vec<f64>>) {
-    let mut header: Vec<String> = Vec::new();
-    let mut rows = Vec::new();
-    let mut in_block = false;
-    for line in log.lines() {
-        let t: Vec<&str> = line.split_whitespace().collect();
-        if t.first() == Some(&"Step") {
-            let h: Vec<String> = t.iter().map(|s| s.to_string()).collect();
-            if header != h {
-                // a table with other columns starts over
-                rows.clear();
-            }
-            header = h;
-            in_block = true;
-            continue;
-        }
-        if in_block {
-            if line.starts_with("WARNING") {
-                // LAMMPS prints warnings between thermo rows
-                continue;
-            }
-            if t.len() == header.len() && t.iter().all(|v| v.parse::<f64>().is_ok()) {
-                let r: Vec<f64> = t.iter().map(|v| v.parse().expect("number")).collect();
-                // a run's first row repeats the previous run's last step
-                if rows.last().map(|p: &Vec<f64>| p[0]) != Some(r[0]) {
-                    rows.push(r);
-                }
-            } else {
-                in_block = false;
-            }
-        }
-    }
-    (header, rows)
-}
-
 /// `FSTEP F z` lines of a force-step log.
 pub fn force_steps(log: &str) -> Vec<(f64, f64)> {
     log.lines()

@@ -54,6 +54,12 @@ impl Snapshot {
 /// OVITO and for comparison with LAMMPS' own dumps. `force` is `-dE/dx` of
 /// the sheet (ring forces are written as 0).
 pub fn lammps_dump(ids: &[usize], x: &[f64], force: &[f64], ring: &[[f64; 3]], step: usize) -> String {
+    dump_frame(ids, x, Some(force), ring, step as u64)
+}
+
+/// One frame of a LAMMPS text dump of the sheet and ring: `id type x y z`,
+/// with `fx fy fz` when `force` is given (ring forces written as 0).
+pub fn dump_frame(ids: &[usize], x: &[f64], force: Option<&[f64]>, ring: &[[f64; 3]], step: u64) -> String {
     use std::fmt::Write as _;
     let n = x.len() / 3;
     let (lo, hi) = super::bounds(x, ring);
@@ -62,13 +68,17 @@ pub fn lammps_dump(ids: &[usize], x: &[f64], force: &[f64], ring: &[[f64; 3]], s
     for a in 0..3 {
         let _ = writeln!(s, "{:?} {:?}", lo[a], hi[a]);
     }
-    let _ = writeln!(s, "ITEM: ATOMS id type x y z fx fy fz");
+    let _ = writeln!(s, "ITEM: ATOMS id type x y z{}", if force.is_some() { " fx fy fz" } else { "" });
     for v in 0..n {
-        let _ = writeln!(s, "{} 1 {:?} {:?} {:?} {:?} {:?} {:?}", ids[v], x[3 * v], x[3 * v + 1], x[3 * v + 2], force[3 * v], force[3 * v + 1], force[3 * v + 2]);
+        let _ = write!(s, "{} 1 {:?} {:?} {:?}", ids[v], x[3 * v], x[3 * v + 1], x[3 * v + 2]);
+        if let Some(f) = force {
+            let _ = write!(s, " {:?} {:?} {:?}", f[3 * v], f[3 * v + 1], f[3 * v + 2]);
+        }
+        s.push('\n');
     }
     let max_id = ids.iter().copied().max().unwrap_or(0);
     for (r, p) in ring.iter().enumerate() {
-        let _ = writeln!(s, "{} 2 {:?} {:?} {:?} 0 0 0", max_id + 1 + r, p[0], p[1], p[2]);
+        let _ = writeln!(s, "{} 2 {:?} {:?} {:?}{}", max_id + 1 + r, p[0], p[1], p[2], if force.is_some() { " 0 0 0" } else { "" });
     }
     s
 }

@@ -386,6 +386,21 @@ fn default_quadrature() -> usize {
     24
 }
 
+impl MdSpec {
+    /// Steps for the tip to move `z` (sigma) at `velocity`.
+    pub fn steps_for(&self, z: f64) -> u64 {
+        (z / (self.velocity * self.dt)).ceil().max(1.0) as u64
+    }
+    /// The run's length: `steps`, else the steps to `max_z`.
+    pub fn total_steps(&self) -> crate::Result<u64> {
+        match (self.steps, self.max_z) {
+            (Some(n), _) => Ok(n as u64),
+            (None, Some(z)) => Ok(self.steps_for(z)),
+            (None, None) => Err(crate::Error::invalid("md.steps", "missing", "md.steps, md.max_z or --steps must end the run")),
+        }
+    }
+}
+
 impl HoleSpec {
     /// Ring spacing: the given one, or 0.05 d.
     pub fn ring_spacing(&self, d: f64) -> f64 {
