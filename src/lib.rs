@@ -23,6 +23,7 @@ pub mod rng;
 pub mod minimize;
 pub mod ordering;
 pub mod plot;
+pub mod profile;
 pub mod scene;
 pub mod sparse_cholesky;
 pub mod stability;

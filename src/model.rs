@@ -218,39 +218,49 @@ impl Model {
     }
 
     pub fn energy(&self, x: &[f64]) -> f64 {
-        self.terms.iter().map(|t| t.energy(x)).sum::<f64>() + self.load.energy(x)
+        crate::profile::timed(crate::profile::Phase::Evaluate, || self.terms.iter().map(|t| t.energy(x)).sum::<f64>() + self.load.energy(x))
     }
 
     /// Total energy; `grad` is overwritten with its gradient.
     pub fn energy_gradient(&self, x: &[f64], grad: &mut [f64]) -> f64 {
-        grad.iter_mut().for_each(|g| *g = 0.0);
-        let mut e = 0.0;
-        for t in &self.terms {
-            e += t.energy_gradient(x, grad);
-        }
-        e + self.load.energy_gradient(x, grad)
+        crate::profile::timed(crate::profile::Phase::Evaluate, || {
+            grad.iter_mut().for_each(|g| *g = 0.0);
+            let mut e = 0.0;
+            for t in &self.terms {
+                e += t.energy_gradient(x, grad);
+            }
+            e + self.load.energy_gradient(x, grad)
+        })
     }
 
     /// `out` is overwritten with the Hessian at `x` times `v` (exact).
     pub fn hvp(&self, x: &[f64], v: &[f64], out: &mut [f64]) {
-        out.iter_mut().for_each(|o| *o = 0.0);
-        for t in &self.terms {
-            t.hvp(x, v, out);
-        }
+        crate::profile::timed(crate::profile::Phase::Hvp, || {
+            out.iter_mut().for_each(|o| *o = 0.0);
+            for t in &self.terms {
+                t.hvp(x, v, out);
+            }
+        })
     }
 
     /// The assembled sparse Hessian (full, symmetric).
     pub fn hessian(&self, x: &[f64]) -> SparseColMat<usize, f64> {
-        let mut blocks: Vec<Block> = Vec::new();
-        for t in &self.terms {
-            t.hessian_blocks(x, &mut blocks);
-        }
-        crate::energy::hessian::assemble(self.n_vertices(), &mut blocks, None)
+        crate::profile::timed(crate::profile::Phase::Assembly, || {
+            let mut blocks: Vec<Block> = Vec::new();
+            for t in &self.terms {
+                t.hessian_blocks(x, &mut blocks);
+            }
+            crate::energy::hessian::assemble(self.n_vertices(), &mut blocks, None)
+        })
     }
 
     /// Energies of every term; with `grad`, also the gradient of the elastic
     /// and contact terms alone (the tip load excluded, as LAMMPS' `run 0`).
     pub fn energies(&self, x: &[f64], grad: Option<&mut [f64]>) -> Energies {
+        crate::profile::timed(crate::profile::Phase::Evaluate, || self.energies_untimed(x, grad))
+    }
+
+    fn energies_untimed(&self, x: &[f64], grad: Option<&mut [f64]>) -> Energies {
         let mut e = Energies::default();
         match grad {
             Some(g) => {

@@ -4,10 +4,11 @@
 //! workspace and the shifted values live in buffers kept between calls (fresh
 //! allocations of that size cost as much in page faults as the work).
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
+use faer::linalg::cholesky::ldlt::factor::LdltRegularization;
 use faer::linalg::cholesky::llt::factor::LltRegularization;
 use crate::ordering::nested_dissection;
 use faer::perm::PermRef;
-use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, LltRef, SymbolicCholesky, SymmetricOrdering};
+use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, LdltRef, LltRef, SymbolicCholesky, SymmetricOrdering};
 use faer::sparse::{SparseColMat, SparseColMatRef};
 use faer::{Conj, Par, Side};
 
@@ -22,6 +23,10 @@ pub struct Cholesky {
     work: Option<MemBuffer>,
     work_size: usize,
     ok: bool,
+    /// The shift of the last successful factorization.
+    shift: f64,
+    /// The last factorization was `L D L^T` (no pivoting; indefinite allowed), not `L L^T`.
+    ldlt: bool,
 }
 
 fn req_bytes(r: StackReq) -> usize {
@@ -33,8 +38,20 @@ impl Cholesky {
     /// positions) drives the nested-dissection ordering when the sparsity
     /// pattern is new. False if it is not numerically positive definite.
     pub fn factor(&mut self, h: &SparseColMat<usize, f64>, shift: f64, x: &[f64]) -> bool {
+        self.factor_as(h, shift, x, false)
+    }
+
+    /// Factorizes `h + shift I` as `L D L^T` without pivoting: an indefinite
+    /// matrix factorizes too, unless a pivot vanishes (false). Without
+    /// pivoting it may be inaccurate: check a solve's residual before trusting it.
+    pub fn factor_ldlt(&mut self, h: &SparseColMat<usize, f64>, shift: f64, x: &[f64]) -> bool {
+        self.factor_as(h, shift, x, true)
+    }
+
+    fn factor_as(&mut self, h: &SparseColMat<usize, f64>, shift: f64, x: &[f64], ldlt: bool) -> bool {
         let s = h.symbolic();
         if self.symbolic.is_none() || self.pattern.0 != s.col_ptr() || self.pattern.1 != s.row_idx() {
+            let _t = crate::profile::Timer::start(crate::profile::Phase::Symbolic);
             let (fwd, inv) = nested_dissection(s, x);
             let perm = PermRef::new_checked(&fwd, &inv, fwd.len());
             let Ok(sym) = factorize_symbolic_cholesky(s, Side::Lower, SymmetricOrdering::Custom(perm), Default::default()) else {
@@ -55,6 +72,7 @@ impl Cholesky {
         }
         let req = sym
             .factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default())
+            .or(sym.factorize_numeric_ldlt_scratch::<f64>(Par::Seq, Default::default()))
             .or(sym.solve_in_place_scratch::<f64>(1, Par::Seq));
         if self.work.is_none() || self.work_size < req_bytes(req) {
             self.work = Some(MemBuffer::new(req));
@@ -62,24 +80,44 @@ impl Cholesky {
         }
         let a = SparseColMatRef::new(s, &self.shifted);
         let stack = MemStack::new(self.work.as_mut().expect("work"));
-        self.ok = sym
-            .factorize_numeric_llt(&mut self.factor, a, Side::Lower, LltRegularization::default(), Par::Seq, stack, Default::default())
-            .is_ok();
+        let _t = crate::profile::Timer::start(crate::profile::Phase::Numeric);
+        self.ldlt = ldlt;
+        self.ok = if ldlt {
+            sym.factorize_numeric_ldlt(&mut self.factor, a, Side::Lower, LdltRegularization::default(), Par::Seq, stack, Default::default()).is_ok()
+                && self.factor.iter().all(|v| v.is_finite())
+        } else {
+            sym.factorize_numeric_llt(&mut self.factor, a, Side::Lower, LltRegularization::default(), Par::Seq, stack, Default::default()).is_ok()
+        };
+        if self.ok {
+            self.shift = shift;
+        }
         self.ok
+    }
+
+    /// The shift of the last factorization when it succeeded (its values
+    /// are a factor of `H + shift I` at some earlier state), else None.
+    pub fn factored_shift(&self) -> Option<f64> {
+        (self.ok && !self.ldlt).then_some(self.shift)
+    }
+
+    /// True when the last factorization was an (indefinite) `L D L^T`.
+    pub fn is_ldlt(&self) -> bool {
+        self.ldlt
     }
 
     /// Solves `(H + s I) x = b` in place with the last successful factor.
     pub fn solve(&mut self, b: &mut [f64]) {
         assert!(self.ok, "solve without a successful factorization");
+        let _t = crate::profile::Timer::start(crate::profile::Phase::Solve);
         let sym = self.symbolic.as_ref().expect("symbolic");
         let n = b.len();
         let stack = MemStack::new(self.work.as_mut().expect("work"));
-        LltRef::new(sym, &self.factor).solve_in_place_with_conj(
-            Conj::No,
-            faer::MatMut::from_column_major_slice_mut(b, n, 1),
-            Par::Seq,
-            stack,
-        );
+        let rhs = faer::MatMut::from_column_major_slice_mut(b, n, 1);
+        if self.ldlt {
+            LdltRef::new(sym, &self.factor).solve_in_place_with_conj(Conj::No, rhs, Par::Seq, stack);
+        } else {
+            LltRef::new(sym, &self.factor).solve_in_place_with_conj(Conj::No, rhs, Par::Seq, stack);
+        }
     }
 
     /// Nonzeros of the factor.

@@ -2,11 +2,15 @@
 //! equilibrium, on the free coordinates, so that a saddle is reported as a
 //! saddle.
 //!
-//! Method: Lanczos (full reorthogonalization) on the shift-inverted operator
-//! `(H + s I)^-1`, factorized once by sparse Cholesky with the smallest shift
-//! `s >= 0` that makes it positive definite; its largest eigenvalue `theta`
-//! gives `lambda_min = 1/theta - s` in a few dozen products, where Lanczos on
-//! `H` itself would need thousands (the spectrum spans 1e-2 to 1e7).
+//! Method: Lanczos (full reorthogonalization) on the inverse Hessian,
+//! factorized once: by sparse Cholesky where `H` is positive definite (its
+//! largest eigenvalue `theta` gives `lambda_min = 1/theta`), else by `L D
+//! L^T` (the most negative `theta` gives the negative eigenvalue nearest
+//! zero: on an indefinite Hessian `lambda_min` is that one, the eigenvalue
+//! that crossed), else, where the unpivoted `L D L^T` is inaccurate, as
+//! `(H + s I)^-1` with a shift `s` that makes it definite. A few dozen
+//! solves, where Lanczos on `H` itself would need thousands of products
+//! (the spectrum spans 1e-2 to 1e7); converged on the Ritz residual.
 //!
 //! Rotation about the z axis: the sheet's energy is invariant under it, the
 //! smooth ring too, and the discrete ring nearly (its eigenvalue moves between
@@ -34,6 +38,8 @@ pub struct Stability {
     pub shift: f64,
     /// Lanczos steps.
     pub steps: usize,
+    /// Relative Ritz residual of `lambda_min`'s eigenpair (converged below 1e-9).
+    pub residual: f64,
     /// The eigenvector of `lambda_min` (unit norm), for snapshots of the mode.
     #[serde(skip)]
     pub mode: Vec<f64>,
@@ -55,14 +61,32 @@ pub fn rotation_mode(p: &Problem, x: &[f64]) -> Vec<f64> {
     r
 }
 
-fn largest_ritz(alpha: &[f64], beta: &[f64]) -> f64 {
+/// The Ritz values (ascending) and vectors of the tridiagonal `alpha`, `beta`.
+fn ritz(alpha: &[f64], beta: &[f64]) -> SymmetricEigen<f64, nalgebra::Dyn> {
     let k = alpha.len();
     let t = DMatrix::from_fn(k, k, |i, j| if i == j { alpha[i] } else if i + 1 == j || j + 1 == i { beta[i.min(j)] } else { 0.0 });
-    SymmetricEigen::new(t).eigenvalues.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+    SymmetricEigen::new(t)
 }
 
-/// Largest eigenpair of a symmetric operator on the range of `project`.
-fn lanczos_max(n: usize, steps: usize, op: &dyn Fn(&[f64]) -> Vec<f64>, project: &dyn Fn(&mut [f64])) -> (f64, Vec<f64>, usize) {
+/// Which Ritz value Lanczos converges: the largest (a positive definite
+/// inverse: the lowest eigenvalue), or the most negative (an indefinite
+/// inverse: the negative eigenvalue nearest zero).
+#[derive(Copy, Clone, PartialEq)]
+enum Wanted {
+    Largest,
+    MostNegative,
+}
+
+/// Relative Ritz residual `|op v - theta v| / |theta|` at which Lanczos stops.
+const RESIDUAL: f64 = 1e-9;
+
+/// One eigenpair of a symmetric operator on the range of `project`
+/// (Lanczos with full reorthogonalization from a fixed random start),
+/// converged when the Ritz residual of the wanted value, `beta_k |y_k|`,
+/// is below [`RESIDUAL`] of it (checked every step; a stalled Ritz value
+/// is not taken for a converged one). Returns the Ritz value, its vector,
+/// the steps and the relative residual reached.
+fn lanczos(n: usize, steps: usize, op: &dyn Fn(&[f64]) -> Vec<f64>, project: &dyn Fn(&mut [f64]), wanted: Wanted) -> (f64, Vec<f64>, usize, f64) {
     let mut rng = SplitMix64::new(12345);
     let mut q: Vec<f64> = (0..n).map(|_| rng.uniform_pm1()).collect();
     project(&mut q);
@@ -71,7 +95,12 @@ fn lanczos_max(n: usize, steps: usize, op: &dyn Fn(&[f64]) -> Vec<f64>, project:
     let mut basis: Vec<Vec<f64>> = vec![q];
     let mut alpha = Vec::new();
     let mut beta: Vec<f64> = Vec::new();
-    let mut last_theta = f64::NAN;
+    let pick = |e: &SymmetricEigen<f64, nalgebra::Dyn>| -> usize {
+        let v = e.eigenvalues.as_slice();
+        let better = |a: f64, b: f64| if wanted == Wanted::Largest { a > b } else { a < b };
+        (0..v.len()).fold(0, |m, i| if better(v[i], v[m]) { i } else { m })
+    };
+    let mut residual = f64::INFINITY;
     for j in 0..steps.min(n) {
         let mut w = op(&basis[j]);
         project(&mut w);
@@ -85,30 +114,25 @@ fn lanczos_max(n: usize, steps: usize, op: &dyn Fn(&[f64]) -> Vec<f64>, project:
             }
         }
         let bn = dot(&w, &w).sqrt();
-        if bn < 1e-12 * a.abs().max(1e-300) || j + 1 == steps.min(n) {
+        let e = ritz(&alpha, &beta);
+        let i = pick(&e);
+        let theta = e.eigenvalues[i];
+        residual = bn * e.eigenvectors[(j, i)].abs() / theta.abs().max(1e-300);
+        if residual <= RESIDUAL || bn < 1e-12 * a.abs().max(1e-300) || j + 1 == steps.min(n) {
             break;
-        }
-        // converged: the largest Ritz value stopped moving (checked every 4 steps)
-        if j >= 8 && j % 4 == 0 {
-            let theta = largest_ritz(&alpha, &beta);
-            if (theta - last_theta).abs() <= 1e-11 * theta.abs() {
-                break;
-            }
-            last_theta = theta;
         }
         beta.push(bn);
         basis.push(w.iter().map(|v| v / bn).collect());
     }
+    let e = ritz(&alpha, &beta);
+    let i = pick(&e);
+    let y = e.eigenvectors.column(i);
     let k = alpha.len();
-    let t = DMatrix::from_fn(k, k, |i, j| if i == j { alpha[i] } else if i + 1 == j || j + 1 == i { beta[i.min(j)] } else { 0.0 });
-    let eig = SymmetricEigen::new(t);
-    let (imax, theta) = eig.eigenvalues.iter().enumerate().fold((0, f64::NEG_INFINITY), |m, (i, &v)| if v > m.1 { (i, v) } else { m });
-    let y = eig.eigenvectors.column(imax);
     let mut v = vec![0.0; n];
     for (c, b) in basis.iter().take(k).enumerate() {
         v.iter_mut().zip(b).for_each(|(vi, bi)| *vi += y[c] * bi);
     }
-    (theta, v, k)
+    (e.eigenvalues[i], v, k, residual)
 }
 
 /// The lowest eigenvalues of the Hessian at `x` (see the module docs).
@@ -124,6 +148,25 @@ pub fn analyze_with(p: &Problem, x: &[f64], all: bool) -> Result<Stability, Stri
 /// As [`analyze_with`], also returning the Cholesky factor of `H + shift I`
 /// it used (the exact Hessian when `shift` is 0), for tangent predictors.
 pub fn analyze_factored(p: &Problem, x: &[f64], all: bool) -> Result<(Stability, Cholesky), String> {
+    analyze_reusing(p, x, all, Cholesky::default())
+}
+
+/// As [`analyze_factored`], factorizing into `chol` (whose symbolic
+/// analysis serves when the pattern is the same: one analysis for a run's
+/// checks and minimizations).
+///
+/// Three factorizations, tried in turn: `H` itself by Cholesky (it is
+/// positive definite: Lanczos on `H^-1` gives the lowest eigenvalue, well
+/// separated as `1/lambda`); else `H` by `L D L^T` (indefinite: Lanczos on
+/// the indefinite `H^-1` gives the negative eigenvalue nearest zero, the one
+/// that crossed, as sharply), accepted when a solve's residual is small;
+/// else `H + s I` by Cholesky with the smallest `s` of a schedule that
+/// works. A shift far above `|lambda|` squeezes the soft eigenvalues
+/// together (`1/(lambda_i + s)`) so that Lanczos cannot tell them apart:
+/// a saddle with `lambda = -1e-5` beside a mode at `4e-4` under a shift of
+/// 1.7 (R = 100) was reported as a minimum with `lambda = +4e-4`.
+pub fn analyze_reusing(p: &Problem, x: &[f64], all: bool, chol: Cholesky) -> Result<(Stability, Cholesky), String> {
+    let mut chol = chol;
     if !p.free.iter().any(|&f| f) {
         return Err("no free coordinates".into());
     }
@@ -132,39 +175,84 @@ pub fn analyze_factored(p: &Problem, x: &[f64], all: bool) -> Result<(Stability,
         return Err(format!("the Hessian is not finite: {}", p.model.describe_non_finite(x)));
     }
     let n = x.len();
-    let mut chol = Cholesky::default();
     let diag = diagonal_scale(&h);
+    let r = rotation_mode(p, x);
+    let mut hr = vec![0.0; n];
+    p.hvp(x, &r, &mut hr);
+    let lambda_rotation = dot(&r, &hr);
     let mut shift = 0.0;
-    // 1e-6 diag * 4^15 = 1.07e3 diag: a bounded schedule
-    for tries in 0.. {
+    p.count_factorization();
+    if !chol.factor(&h, 0.0, x) {
         p.count_factorization();
-        if chol.factor(&h, shift, x) {
-            break;
-        }
-        shift = if shift == 0.0 { 1e-6 * diag.max(1e-300) } else { 4.0 * shift };
-        if tries >= 16 || !(shift <= 1e3 * diag) {
-            return Err(format!("the Hessian did not become positive definite with shifts up to {shift:e}"));
+        if !(chol.factor_ldlt(&h, 0.0, x) && solves_accurately(&h, &mut chol)) {
+            // 1e-6 diag * 4^15 = 1.07e3 diag: a bounded schedule
+            shift = 1e-6 * diag.max(1e-300);
+            for tries in 0.. {
+                p.count_factorization();
+                if chol.factor(&h, shift, x) {
+                    break;
+                }
+                shift *= 4.0;
+                if tries >= 16 || !(shift <= 1e3 * diag) {
+                    return Err(format!("the Hessian did not become positive definite with shifts up to {shift:e}"));
+                }
+            }
         }
     }
+    let indefinite = chol.is_ldlt();
     let chol = std::cell::RefCell::new(chol);
     let op = |v: &[f64]| {
         let mut w = v.to_vec();
         chol.borrow_mut().solve(&mut w);
         w
     };
-    let r = rotation_mode(p, x);
-    let mut hr = vec![0.0; n];
-    p.hvp(x, &r, &mut hr);
-    let lambda_rotation = dot(&r, &hr);
-    let steps = 40;
+    // the inverse of the Hessian compressed to the complement of the
+    // rotation r, exactly: y = A^-1 b - (r.A^-1 b / r.A^-1 r) A^-1 r
+    let u = op(&r);
+    let c = dot(&r, &u);
+    let op_rot = |v: &[f64]| {
+        let mut w = op(v);
+        if c.abs() > 0.0 && c.is_finite() {
+            let a = dot(&r, &w) / c;
+            w.iter_mut().zip(&u).for_each(|(wi, ui)| *wi -= a * ui);
+        }
+        w
+    };
+    let steps = 60;
     let proj_free = |v: &mut [f64]| p.project(v);
     let proj_rot = |v: &mut [f64]| {
         p.project(v);
         let c = dot(v, &r);
         v.iter_mut().zip(&r).for_each(|(vi, ri)| *vi -= c * ri);
     };
-    let theta_all = if all { lanczos_max(n, steps, &op, &proj_free).0 } else { f64::NAN };
-    let (theta, mode, k) = lanczos_max(n, steps, &op, &proj_rot);
-    let stability = Stability { lambda_min: 1.0 / theta - shift, lambda_min_all: 1.0 / theta_all - shift, lambda_rotation, shift, steps: k, mode };
+    // an indefinite inverse: the negative eigenvalue nearest zero, else
+    // (the only negative one was the rotation's) the lowest positive one
+    let eig = |op: &dyn Fn(&[f64]) -> Vec<f64>, proj: &dyn Fn(&mut [f64])| -> (f64, Vec<f64>, usize, f64) {
+        if indefinite {
+            let neg = lanczos(n, steps, op, proj, Wanted::MostNegative);
+            if neg.0 < 0.0 {
+                return neg;
+            }
+            let pos = lanczos(n, steps, op, proj, Wanted::Largest);
+            return (pos.0, pos.1, neg.2 + pos.2, pos.3);
+        }
+        lanczos(n, steps, op, proj, Wanted::Largest)
+    };
+    let lambda_min_all = if all { 1.0 / eig(&op, &proj_free).0 - shift } else { f64::NAN };
+    let (theta, mode, k, residual) = eig(&op_rot, &proj_rot);
+    let stability = Stability { lambda_min: 1.0 / theta - shift, lambda_min_all, lambda_rotation, shift, steps: k, residual, mode };
     Ok((stability, chol.into_inner()))
+}
+
+/// True when the (indefinite, unpivoted) factor in `chol` solves `H y = b`
+/// for a random `b` to a relative residual of 1e-8.
+fn solves_accurately(h: &faer::sparse::SparseColMat<usize, f64>, chol: &mut Cholesky) -> bool {
+    let n = h.ncols();
+    let mut rng = SplitMix64::new(777);
+    let b: Vec<f64> = (0..n).map(|_| rng.uniform_pm1()).collect();
+    let mut y = b.clone();
+    chol.solve(&mut y);
+    let hy = crate::model::sparse_matvec(h, &y);
+    let res: f64 = hy.iter().zip(&b).map(|(a, c)| (a - c) * (a - c)).sum::<f64>().sqrt();
+    y.iter().all(|v| v.is_finite()) && res <= 1e-8 * dot(&b, &b).sqrt()
 }

@@ -100,11 +100,37 @@ fn symmetric_equilibrium_with_a_free_tip_is_a_saddle() {
     }
 }
 
+/// The eigenvalue `lambda_min` reports: the lowest of a positive definite
+/// Hessian, the negative one nearest zero of an indefinite one.
+fn reported(eigenvalues: &[f64]) -> f64 {
+    let min = eigenvalues.iter().copied().fold(f64::INFINITY, f64::min);
+    if min > 0.0 {
+        min
+    } else {
+        eigenvalues.iter().copied().filter(|&v| v < 0.0).fold(f64::NEG_INFINITY, f64::max)
+    }
+}
+
 #[test]
 fn lanczos_agrees_with_a_dense_eigensolver() {
+    // a noisy start (indefinite), its minimum on the axis (definite), and a
+    // free tip under load (a saddle)
     let sc = scene_with_hole("radius = 4.0", "[initial]\nnoise = 0.05\nz0 = 0.9\n", 2.0);
     let (model, x) = generated(&sc);
-    let p = Problem::new(&model, TipMode::Axis);
+    dense_check(&model, TipMode::Axis, &x);
+    let (xm, r) = run(&model, Method::Newton, TipMode::Axis, x.clone(), &Params { ftol: 1e-8, ..Default::default() });
+    assert_eq!(r.status, Termination::Converged);
+    dense_check(&model, TipMode::Axis, &xm);
+    let sc = scene_with_hole("radius = 4.0", "[load]\nforce = 40.0\n", 2.0);
+    let (model, x0) = generated(&sc);
+    let (xf, r) = run(&model, Method::Newton, TipMode::Free, x0, &Params { ftol: 1e-8, ..Default::default() });
+    assert_eq!(r.status, Termination::Converged);
+    dense_check(&model, TipMode::Free, &xf);
+}
+
+fn dense_check(model: &Model, tip: TipMode, x: &[f64]) {
+    let x = x.to_vec();
+    let p = Problem::new(model, tip);
     let s = analyze(&p, &x).unwrap();
     let h = p.hessian(&x).to_dense();
     let n = x.len();
@@ -114,12 +140,12 @@ fn lanczos_agrees_with_a_dense_eigensolver() {
     basis.sort();
     let m = basis.len();
     let hf = nalgebra::DMatrix::from_fn(m, m, |i, j| h[(basis[i], basis[j])]);
-    let all = nalgebra::SymmetricEigen::new(hf.clone()).eigenvalues.min();
+    let all = reported(nalgebra::SymmetricEigen::new(hf.clone()).eigenvalues.as_slice());
     let rv = nalgebra::DVector::from_fn(m, |i, _| r[basis[i]]);
     let proj = nalgebra::DMatrix::identity(m, m) - &rv * rv.transpose();
     let hp = &proj * hf * &proj + &rv * rv.transpose() * 1e9;
-    let rot = nalgebra::SymmetricEigen::new(hp).eigenvalues.min();
-    println!("lanczos {} / {}, dense {rot} / {all}", s.lambda_min, s.lambda_min_all);
+    let rot = reported(nalgebra::SymmetricEigen::new(hp).eigenvalues.as_slice());
+    println!("{tip:?}: lanczos {} / {} (shift {}, residual {:.1e}), dense {rot} / {all}", s.lambda_min, s.lambda_min_all, s.shift, s.residual);
     assert!((s.lambda_min_all - all).abs() < 1e-6 * all.abs().max(1.0), "all: {} vs dense {all}", s.lambda_min_all);
     assert!((s.lambda_min - rot).abs() < 1e-6 * rot.abs().max(1.0), "projected: {} vs dense {rot}", s.lambda_min);
 }

@@ -65,6 +65,18 @@ fn killed_and_resumed(scene: &str, full_name: &str, part_name: &str, kill_at: us
     for f in ["force_z.png", "force_z.svg", "energies_z.png", "energies_z.svg", &format!("{event}_mode.snapshot.json"), &format!("{event}_mode.vtk"), "run.json", "snapshots/step_000000.vtk", "snapshots/step_000000.dump"] {
         assert!(full.join(f).exists(), "{f} missing");
     }
+    // where the time went: one profile row per curve row, summed in run.json
+    let profile = read(&full.join("profile.csv"));
+    assert_eq!(profile.lines().count() - 1, n_full, "profile.csv rows");
+    let header: Vec<&str> = profile.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|c| *c == name).unwrap_or_else(|| panic!("profile.csv lacks {name}"));
+    let sum = |name: &str| -> f64 { profile.lines().skip(1).map(|l| l.split(',').nth(col(name)).unwrap().parse::<f64>().unwrap()).sum() };
+    let total = &v["profile"];
+    let (seconds, numeric) = (total["seconds"].as_f64().unwrap(), total["numeric"]["calls"].as_f64().unwrap());
+    assert!((sum("seconds") - seconds).abs() <= 1e-3 * seconds + 1e-5 && (sum("numeric_calls") - numeric).abs() < 0.5, "run.json's profile is not the sum of profile.csv");
+    let kernels: f64 = ["assembly", "symbolic", "numeric", "solve", "hvp", "evaluate"].iter().map(|k| total[k]["seconds"].as_f64().unwrap()).sum();
+    assert!(numeric >= n_full as f64 && kernels <= seconds * (1.0 + 1e-9) && kernels > 0.5 * seconds, "kernels {kernels} s of {seconds} s, {numeric} factorizations");
+    assert!(total["iterations"].as_f64().unwrap() >= 1.0 && total["peak_rss"].as_f64().unwrap() > 1e6);
 
     // the same run, killed (SIGKILL) mid-way, then resumed
     let part = tmp(part_name);

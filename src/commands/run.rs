@@ -29,6 +29,9 @@ pub struct RunSummary {
     pub seconds: f64,
     /// Wall-clock time of the run, every invocation together.
     pub seconds_total: f64,
+    /// Where the time of the run's rows went, summed over the rows
+    /// (`profile.csv` has one row per step; see `dcone::profile`).
+    pub profile: crate::profile::Breakdown,
 }
 
 pub fn run(a: RunArgs) -> anyhow::Result<()> {
@@ -107,12 +110,17 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
         vertices: n,
         seconds: t0.elapsed().as_secs_f64(),
         seconds_total: state.seconds,
+        profile: state.profile.iter().fold(crate::profile::Breakdown::default(), |mut a, b| {
+            a.add(b);
+            a
+        }),
     };
     crate::io::write_atomic(&dir.join("run.json"), &serde_json::to_string_pretty(&summary)?)?;
     if a.json {
         println!("{}", serde_json::to_string(&summary)?);
     } else {
         println!("{}: {} after {} steps ({}), {:.1} s ({:.1} s in all invocations)", summary.scene, summary.status, summary.steps, summary.reason, summary.seconds, summary.seconds_total);
+        println!("  time: {}", summary.profile.line());
         let d = state.scene.sheet.spacing;
         // the bracket in the control's own variable
         let bracket = |c: &Critical| match state.scene.run.control {

@@ -36,7 +36,8 @@ pub fn correct(model: &Model, s: &Settings, mut x: Vec<f64>, plane: &Plane) -> (
     let tz = 3 * model.tip() + 2;
     let n = x.len();
     let c = plane.tf / plane.f_scale;
-    let mut chol = Cholesky::default();
+    // the run's factor: its symbolic analysis serves (the values are refactorized every iteration)
+    let mut chol: Cholesky = s.factor.borrow_mut().take().unwrap_or_default();
     let mut g = vec![0.0; n];
     let mut e_tz = vec![0.0; n];
     e_tz[tz] = 1.0;
@@ -103,6 +104,7 @@ pub fn correct(model: &Model, s: &Settings, mut x: Vec<f64>, plane: &Plane) -> (
         let alpha = alpha * model.advance(&x, &dy.iter().map(|v| alpha * v).collect::<Vec<f64>>());
         x.iter_mut().zip(&dy).for_each(|(xi, di)| *xi += alpha * di);
         iterations += 1;
+        crate::profile::iteration();
         if let Some(limit) = s.params.max_travel {
             let far = max_step(&x.iter().zip(&x_start).map(|(a, b)| a - b).collect::<Vec<f64>>());
             if far > limit {
@@ -114,6 +116,7 @@ pub fn correct(model: &Model, s: &Settings, mut x: Vec<f64>, plane: &Plane) -> (
             }
         }
     }
+    *s.factor.borrow_mut() = Some(chol);
     let en = model.energies(&x, None);
     let report = Report {
         method: "arclength-newton".into(),

@@ -118,6 +118,14 @@ impl Output {
 /// The human-readable outputs derived from a state.
 pub fn write_outputs(dir: &Path, s: &RunState) -> Result<()> {
     write_atomic(&dir.join("curve.csv"), &to_csv(&s.rows))?;
+    let mut profile = crate::profile::Breakdown::csv_header() + "\n";
+    // (a run resumed from a checkpoint older than the profile has fewer profiles than rows)
+    let first = s.rows.len().saturating_sub(s.profile.len());
+    for (i, b) in s.profile.iter().enumerate() {
+        profile += &b.csv_row(first + i);
+        profile.push('\n');
+    }
+    write_atomic(&dir.join("profile.csv"), &profile)?;
     write_atomic(&dir.join("events.json"), &serde_json::to_string_pretty(&s.events).expect("events serialize"))
 }
 

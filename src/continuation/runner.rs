@@ -18,7 +18,7 @@ use crate::minimize::problem::max_step;
 use crate::minimize::Termination;
 use crate::model::Model;
 use crate::scene::{Control, RunSpec, Scene};
-use crate::stability::analyze_factored;
+use crate::stability::analyze_reusing;
 
 /// An equilibrium of the branch a trial starts from, `h` along the control
 /// from the current point (`h = 0`: the current point itself).
@@ -44,6 +44,8 @@ pub struct Runner<'o> {
     /// This invocation's start, and the seconds of the ones before.
     started: std::time::Instant,
     seconds_before: f64,
+    /// The counters when the last row was accepted (the next row's profile starts here).
+    step_start: crate::profile::Snapshot,
 }
 
 impl<'o> Runner<'o> {
@@ -79,9 +81,10 @@ impl<'o> Runner<'o> {
             dcone: None,
             trace_back: None,
             seconds: 0.0,
+            profile: Vec::new(),
         });
         let seconds_before = state.seconds;
-        Runner { spec, model, settings, state, d, rings, thresholds, out, started: std::time::Instant::now(), seconds_before }
+        Runner { spec, model, settings, state, d, rings, thresholds, out, started: std::time::Instant::now(), seconds_before, step_start: crate::profile::snapshot() }
     }
 
     /// Writes the checkpoint (and the outputs derived from it), with the time so far.
@@ -107,8 +110,10 @@ impl<'o> Runner<'o> {
         let (mut tangent, mut slope) = (None, f64::NAN);
         let converged = s.report.status == Termination::Converged;
         let stability = if self.spec.stability && converged {
+            let _stage = crate::profile::Timer::start(crate::profile::Phase::Check);
             let p = problem(&self.model, &self.settings, &target);
-            match analyze_factored(&p, &s.x, false) {
+            let chol = self.settings.factor.borrow_mut().take().unwrap_or_default();
+            match analyze_reusing(&p, &s.x, false, chol) {
                 Ok((st, mut chol)) => {
                     let tz = 3 * self.model.tip() + 2;
                     match target {
@@ -130,6 +135,7 @@ impl<'o> Runner<'o> {
                             tangent = t;
                         }
                     }
+                    *self.settings.factor.borrow_mut() = Some(chol);
                     Some(st)
                 }
                 Err(e) => {
@@ -151,7 +157,7 @@ impl<'o> Runner<'o> {
     /// between it and `h`), with its verdict ([`super::trial`]).
     pub(super) fn trial(&mut self, from: &Anchor, h: f64) -> Candidate {
         let target = self.target(h);
-        let start = self.predictor(from, h);
+        let start = crate::profile::timed(crate::profile::Phase::Predictor, || self.predictor(from, h));
         let predicted = max_step(&start.iter().zip(&from.x).map(|(a, b)| a - b).collect::<Vec<f64>>());
         let reach = trial::reach(predicted, self.d);
         let branch = self.state.branch.clone();
@@ -324,6 +330,10 @@ impl<'o> Runner<'o> {
     pub(super) fn accept(&mut self, c: Candidate, extra: Vec<Event>) -> crate::error::Result<()> {
         // an intersecting state is an error, never a row
         self.model.check_intersections(&c.x, &format!("the equilibrium at F = {} z = {} that would have been step {}", c.force, c.z, self.state.rows.len()))?;
+        // the run's factor lives within a step: its ordering (computed at the
+        // first factorization's positions) must not depend on whether the
+        // run was resumed here, or the resumed curve would differ in round-off
+        *self.settings.factor.borrow_mut() = None;
         let row = self.row(&c);
         let branch_changed = c.branch != self.state.branch;
         if branch_changed {
@@ -333,6 +343,12 @@ impl<'o> Runner<'o> {
         let prev_row = self.state.here_row;
         self.state.rows.push(row);
         let step = self.state.rows.len() - 1;
+        // where this row's time went (since the row before was accepted)
+        let now = crate::profile::snapshot();
+        let spent = self.step_start.until(&now);
+        self.step_start = now;
+        self.out.log(&format!("  step {step} profile: {}", spent.line()));
+        self.state.profile.push(spent);
         let mut events = extra;
         let done = self.done_reason();
         // the row this one continues from (after a traced-back branch, not the row before it)
@@ -437,7 +453,7 @@ impl<'o> Runner<'o> {
             self.state.failed = true;
             return self.checkpoint();
         }
-        let c = if c.saddle() { self.switch_branch(c, t) } else { c };
+        let c = if c.saddle() { crate::profile::timed(crate::profile::Phase::Bracketing, || self.switch_branch(c, t)) } else { c };
         self.accept(c, Vec::new())
     }
 
@@ -482,7 +498,8 @@ impl<'o> Runner<'o> {
                 }
                 _ => {
                     self.out.log(&format!("step {h:.4e} from F = {} z = {}: {}; locating where the branch ends", self.state.here.force, self.state.here.z, c.verdict.key()));
-                    match self.locate(h, c) {
+                    let located = crate::profile::timed(crate::profile::Phase::Bracketing, || self.locate(h, c));
+                    match located {
                         super::instability::Located::Continues(c, events) => {
                             // the branch goes on, curved at this step size
                             self.state.h = (0.5 * h).max(min_step);
@@ -492,7 +509,7 @@ impl<'o> Runner<'o> {
                             }
                             self.continued(h_done, c)?;
                         }
-                        super::instability::Located::End(lo, hi, search) => self.end_of_branch(lo, hi, search)?,
+                        super::instability::Located::End(lo, hi, search) => crate::profile::timed(crate::profile::Phase::Bracketing, || self.end_of_branch(lo, hi, search))?,
                     }
                 }
             }
@@ -507,7 +524,7 @@ impl<'o> Runner<'o> {
             let (s0, s1) = (self.state.slope, c.slope);
             if s0.is_finite() && s1.is_finite() && s0 * s1 < 0.0 {
                 let maximum = s0 > 0.0;
-                if let Some((peak, crit)) = self.locate_limit(h, &c) {
+                if let Some((peak, crit)) = crate::profile::timed(crate::profile::Phase::Bracketing, || self.locate_limit(h, &c)) {
                     let ev = super::instability::event_of(&crit, self.state.rows.len()).with("extremum", if maximum { "maximum" } else { "minimum" });
                     if maximum {
                         self.state.branch_limit = Some(crit);

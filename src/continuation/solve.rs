@@ -26,6 +26,12 @@ pub struct Settings {
     pub params: Params,
     /// The tip's z at the start: z = z_tip0 - z_tip.
     pub z_tip0: f64,
+    /// The step's sparse Cholesky, handed from each minimization to the
+    /// second-order check and from the check to the next trial's
+    /// minimization (dropped when a step is accepted): one symbolic analysis
+    /// per step and sparsity pattern, and inside a bracketing the last
+    /// check's factor as the lagged factor of `newton-pcg`'s first iterations.
+    pub factor: std::cell::RefCell<Option<crate::sparse_cholesky::Cholesky>>,
 }
 
 pub struct Solved {
@@ -78,7 +84,14 @@ pub fn solve_observed(model: &mut Model, s: &Settings, start: &[f64], target: Ta
         _ => {
             let p = problem(model, s, &target);
             let mut m = s.method.build();
-            minimize(&p, m.as_mut(), x, &s.params, observer)
+            if let Some(f) = s.factor.borrow_mut().take() {
+                m.warm(f);
+            }
+            let r = minimize(&p, m.as_mut(), x, &s.params, observer);
+            if let Some(f) = m.take_factor() {
+                *s.factor.borrow_mut() = Some(f);
+            }
+            r
         }
     };
     let force = match target {
@@ -103,6 +116,7 @@ impl Settings {
                 ..Default::default()
             },
             z_tip0: model.mesh.positions[3 * model.tip() + 2],
+            factor: Default::default(),
         }
     }
 }
@@ -162,7 +176,8 @@ pub fn descend_along(model: &mut Model, target: &Target, x: &[f64], v: &[f64], s
 /// computed: with `shift = 0` it solves the system directly; with a shift
 /// (the Hessian is indefinite only along the near-symmetry of rotation about
 /// z, as on the quickstart branch) it preconditions conjugate gradients on
-/// the complement of that rotation. `None` under arclength control (whose
+/// the complement of that rotation; with an `L D L^T` factor (an indefinite
+/// Hessian, [`crate::stability::analyze_reusing`]) it solves directly. `None` under arclength control (whose
 /// predictor is the secant), or when CG meets negative curvature or does not
 /// converge.
 pub fn tangent(p: &Problem, chol: &mut crate::sparse_cholesky::Cholesky, shift: f64, x: &[f64], target: &Target) -> Option<Vec<f64>> {
@@ -199,7 +214,22 @@ pub fn tangent(p: &Problem, chol: &mut crate::sparse_cholesky::Cholesky, shift: 
     project(&mut b);
     let b_norm = norm(&b);
     let mut t = vec![0.0; n];
-    if b_norm > 0.0 {
+    if b_norm > 0.0 && chol.is_ldlt() {
+        // an indefinite Hessian's exact L D L^T (a saddle's branch): solve directly, one refinement
+        t = precondition(chol, &b);
+        let mut ht = vec![0.0; n];
+        p.hvp(x, &t, &mut ht);
+        project(&mut ht);
+        let mut r: Vec<f64> = b.iter().zip(&ht).map(|(bi, hi)| bi - hi).collect();
+        let dt = precondition(chol, &r);
+        t.iter_mut().zip(&dt).for_each(|(ti, di)| *ti += di);
+        p.hvp(x, &t, &mut ht);
+        project(&mut ht);
+        r.iter_mut().zip(b.iter().zip(&ht)).for_each(|(ri, (bi, hi))| *ri = bi - hi);
+        if !(norm(&r) <= 1e-8 * b_norm) {
+            return None;
+        }
+    } else if b_norm > 0.0 {
         // preconditioned CG from t = 0 (one iteration when the factor is exact)
         let mut r = b.clone();
         let mut z = precondition(chol, &r);

@@ -69,6 +69,9 @@ pub struct RunState {
     /// Wall-clock seconds of every invocation so far (resumes included).
     #[serde(default)]
     pub seconds: f64,
+    /// Where each row's time went (`profile.csv`), row by row.
+    #[serde(default)]
+    pub profile: Vec<crate::profile::Breakdown>,
 }
 
 /// The forward continuation from the d-cone's snapped state, put aside

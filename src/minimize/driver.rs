@@ -101,6 +101,15 @@ pub enum Step {
 pub trait Minimizer {
     fn name(&self) -> &'static str;
     fn step(&mut self, p: &Problem, s: &mut State) -> Step;
+    /// Hands the minimizer a sparse Cholesky of an earlier, nearby
+    /// state's (shifted) Hessian: its symbolic analysis and buffers serve
+    /// every factorization of the same pattern, and a lagged-factor
+    /// method also starts from its values. Ignored by methods without a factor.
+    fn warm(&mut self, _factor: crate::sparse_cholesky::Cholesky) {}
+    /// The factor the minimizer holds at its end, for the next one (or the second-order check).
+    fn take_factor(&mut self) -> Option<crate::sparse_cholesky::Cholesky> {
+        None
+    }
 }
 
 /// Seen by observers after every iteration.
@@ -122,6 +131,7 @@ pub fn minimize(
     params: &Params,
     observer: &mut dyn FnMut(&Progress),
 ) -> (Vec<f64>, Report) {
+    let _stage = crate::profile::Timer::start(crate::profile::Phase::Minimize);
     let t0 = Instant::now();
     let (e0, c0, f0) = (p.evaluations(), p.hvp_count(), p.factorization_count());
     let n = x0.len();
@@ -182,6 +192,7 @@ pub fn minimize(
                 }
             }
             s.iteration += 1;
+            crate::profile::iteration();
             if let Some(limit) = params.max_travel {
                 let travel = s.x.iter().zip(&x_start).map(|(a, b)| a - b).collect::<Vec<f64>>();
                 let far = super::problem::max_step(&travel);

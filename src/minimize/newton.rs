@@ -186,6 +186,15 @@ impl Minimizer for Newton {
         "newton"
     }
 
+    // the symbolic analysis and buffers only: every iteration factorizes its own Hessian
+    fn warm(&mut self, factor: Cholesky) {
+        self.cholesky = factor;
+    }
+
+    fn take_factor(&mut self) -> Option<Cholesky> {
+        Some(std::mem::take(&mut self.cholesky))
+    }
+
     fn step(&mut self, p: &Problem, s: &mut State) -> Step {
         if let Some(fail) = self.stall.check(&s.g) {
             return fail;

@@ -45,6 +45,19 @@ impl Minimizer for NewtonPcg {
         "newton-pcg"
     }
 
+    // a lagged factor: the first iterations precondition with it as it is
+    fn warm(&mut self, factor: Cholesky) {
+        if let Some(shift) = factor.factored_shift() {
+            self.factored = true;
+            self.mu = shift;
+        }
+        self.cholesky = factor;
+    }
+
+    fn take_factor(&mut self) -> Option<Cholesky> {
+        Some(std::mem::take(&mut self.cholesky))
+    }
+
     fn step(&mut self, p: &Problem, s: &mut State) -> Step {
         if let Some(fail) = self.stall.check(&s.g) {
             return fail;
