@@ -250,7 +250,7 @@ impl Model {
             for t in &self.terms {
                 t.hessian_blocks(x, &mut blocks);
             }
-            crate::energy::hessian::assemble(self.n_vertices(), &mut blocks, None)
+            crate::energy::hessian::assemble_cached(self.n_vertices(), &mut blocks, None)
         })
     }
 

@@ -22,6 +22,16 @@ pub struct BenchEvalReport {
     pub n_contacts: usize,
     /// Energy+gradient time of each term alone (ms, medians).
     pub terms_ms: std::collections::BTreeMap<&'static str, f64>,
+    /// The second-order kernels at this configuration (ms, medians): the
+    /// terms' 3x3 Hessian blocks alone, the assembled sparse Hessian (blocks
+    /// included), its numeric Cholesky (the symbolic analysis kept), one solve.
+    pub hessian_blocks_ms: f64,
+    pub assembly_ms: f64,
+    pub factorization_ms: f64,
+    pub solve_ms: f64,
+    /// Nonzeros of the assembled Hessian and of its Cholesky factor.
+    pub hessian_nnz: usize,
+    pub factor_nnz: usize,
     /// LAMMPS time per force evaluation (`run N` / N), when `--lammps`.
     pub lammps_ms: Option<f64>,
     /// lammps_ms / energy_gradient_ms.
@@ -69,6 +79,32 @@ pub fn run_eval(a: BenchEvalArgs) -> anyhow::Result<()> {
             std::hint::black_box(t.energy_gradient(&x, &mut g));
         }));
     }
+    // the second-order kernels (force control, tip on the axis)
+    let p = crate::minimize::Problem::new(&model, crate::minimize::TipMode::Axis);
+    let mut blocks = Vec::new();
+    let hessian_blocks_ms = time_ms(a.repeat, || {
+        blocks.clear();
+        for t in &model.terms {
+            t.hessian_blocks(&x, &mut blocks);
+        }
+    });
+    let assembly_ms = time_ms(a.repeat, || {
+        std::hint::black_box(p.hessian(&x));
+    });
+    let h = p.hessian(&x);
+    let mut chol = crate::sparse_cholesky::Cholesky::default();
+    // the shift Newton would use here (0 where the Hessian is definite)
+    let mu_min = 1e-12 * crate::minimize::newton::diagonal_scale(&h);
+    let shift = crate::minimize::newton::factor_shifted(&p, &mut chol, &h, 0.0, mu_min, &x).ok_or_else(|| anyhow::anyhow!("no shift made the Hessian factorizable"))?;
+    let factorization_ms = time_ms(a.repeat, || {
+        std::hint::black_box(chol.factor(&h, shift, &x));
+    });
+    let mut b = v.clone();
+    let solve_ms = time_ms(a.repeat, || {
+        b.copy_from_slice(&v);
+        chol.solve(&mut b);
+    });
+    let (hessian_nnz, factor_nnz) = (h.val().len(), chol.factor_nnz());
     let mut lammps_ms = None;
     if a.lammps {
         let dir = std::env::temp_dir().join(format!("dcone-bench-{}", std::process::id()));
@@ -89,6 +125,12 @@ pub fn run_eval(a: BenchEvalArgs) -> anyhow::Result<()> {
         energy_ms,
         n_contacts,
         terms_ms,
+        hessian_blocks_ms,
+        assembly_ms,
+        factorization_ms,
+        solve_ms,
+        hessian_nnz,
+        factor_nnz,
         lammps_ms,
         speedup_vs_lammps: lammps_ms.map(|l| l / energy_gradient_ms),
     };
@@ -101,6 +143,10 @@ pub fn run_eval(a: BenchEvalArgs) -> anyhow::Result<()> {
         );
         let parts: Vec<String> = r.terms_ms.iter().map(|(k, v)| format!("{k} {v:.3} ms")).collect();
         println!("energy+gradient per term: {}", parts.join(", "));
+        println!(
+            "Hessian blocks {:.3} ms, assembly (blocks included) {:.3} ms ({} nonzeros), numeric Cholesky {:.3} ms ({} nonzeros in the factor), solve {:.3} ms",
+            r.hessian_blocks_ms, r.assembly_ms, r.hessian_nnz, r.factorization_ms, r.factor_nnz, r.solve_ms
+        );
         if let (Some(l), Some(s)) = (r.lammps_ms, r.speedup_vs_lammps) {
             println!("LAMMPS force evaluation {l:.3} ms per step: {}", speed_words(s));
         }

@@ -17,7 +17,7 @@ use super::coloring::Coloring;
 use super::parallel;
 use super::{push_block, Block, Term, TermKind};
 use crate::geometry::vec3::{at, cross, dot, scale, sub};
-use crate::geometry::{hinge, Dual, Real};
+use crate::geometry::{dual::DualN, hinge, Dual, Real};
 use rayon::prelude::*;
 use std::collections::HashMap;
 use std::sync::Mutex;
@@ -210,16 +210,21 @@ impl Term for Bend {
         parallel::blocks(self.hinges.len(), out, |h, out| {
             let q = self.hinges[h];
             let p = q.map(|v| at(x, v));
-            // column (s, a) of the 12x12 element Hessian: gradient along e_(s,a)
-            let mut hm = [[[[0.0; 3]; 3]; 4]; 4]; // hm[row vertex][col vertex][r][c]
+            // the 12x12 element Hessian from one gradient kernel carrying the
+            // 12 directions e_(s,a) at once: column (s, a) in eps[3 s + a]
+            let mut pd = [[DualN::<12>::konst(0.0); 3]; 4];
             for s in 0..4 {
                 for a in 0..3 {
-                    let mut pd = p.map(|v| v.map(Dual::konst));
-                    pd[s][a].eps = 1.0;
-                    let (_, g) = hinge::energy_gradient(self.j, pd);
-                    for (t, gt) in g.iter().enumerate() {
-                        for r in 0..3 {
-                            hm[t][s][r][a] = gt[r].eps;
+                    pd[s][a] = DualN::seed(p[s][a], 3 * s + a);
+                }
+            }
+            let (_, g) = hinge::energy_gradient(self.j, pd);
+            let mut hm = [[[[0.0; 3]; 3]; 4]; 4]; // hm[row vertex][col vertex][r][c]
+            for (t, gt) in g.iter().enumerate() {
+                for r in 0..3 {
+                    for s in 0..4 {
+                        for a in 0..3 {
+                            hm[t][s][r][a] = gt[r].eps[3 * s + a];
                         }
                     }
                 }

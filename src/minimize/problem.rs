@@ -117,7 +117,7 @@ impl<'a> Problem<'a> {
             for t in &self.model.terms {
                 t.hessian_blocks(x, &mut blocks);
             }
-            crate::energy::hessian::assemble(self.model.n_vertices(), &mut blocks, Some(&self.free))
+            crate::energy::hessian::assemble_cached(self.model.n_vertices(), &mut blocks, Some(&self.free))
         })
     }
 
