@@ -80,12 +80,22 @@ fn dissect(verts: &mut [u32], x: &[f64], adj: &[Vec<u32>], mark: &mut [u8], out:
 
 /// The permutation `(forward, inverse)` on the coordinates: `forward[new] = old`.
 pub fn nested_dissection(pattern: SymbolicSparseColMatRef<'_, usize>, x: &[f64]) -> (Vec<usize>, Vec<usize>) {
+    permutation(&vertex_order(pattern, x))
+}
+
+/// The nested-dissection order of the vertices (`order[new] = old vertex`).
+pub fn vertex_order(pattern: SymbolicSparseColMatRef<'_, usize>, x: &[f64]) -> Vec<u32> {
     let adj = vertex_graph(pattern);
     let nv = adj.len();
     let mut verts: Vec<u32> = (0..nv as u32).collect();
     let mut mark = vec![0u8; nv];
     let mut order = Vec::with_capacity(nv);
     dissect(&mut verts, x, &adj, &mut mark, &mut order);
+    order
+}
+
+/// The coordinate permutation `(forward, inverse)` of a vertex order.
+pub fn permutation(order: &[u32]) -> (Vec<usize>, Vec<usize>) {
     let fwd: Vec<usize> = order.iter().flat_map(|&v| [3 * v as usize, 3 * v as usize + 1, 3 * v as usize + 2]).collect();
     let mut inv = vec![0usize; fwd.len()];
     for (new, &old) in fwd.iter().enumerate() {

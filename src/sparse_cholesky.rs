@@ -6,7 +6,7 @@
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::cholesky::ldlt::factor::LdltRegularization;
 use faer::linalg::cholesky::llt::factor::LltRegularization;
-use crate::ordering::nested_dissection;
+use crate::ordering::{permutation, vertex_order};
 use faer::perm::PermRef;
 use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, LdltRef, LltRef, SymbolicCholesky, SymmetricOrdering};
 use faer::sparse::{SparseColMat, SparseColMatRef};
@@ -27,6 +27,21 @@ pub struct Cholesky {
     shift: f64,
     /// The last factorization was `L D L^T` (no pivoting; indefinite allowed), not `L L^T`.
     ldlt: bool,
+    /// The vertex order of the symbolic analysis, and one to use for the
+    /// next analysis instead of computing it (a resumed run's).
+    order: Vec<u32>,
+    preset: Option<Vec<u32>>,
+    /// What the values are a factor of, when the factorizer says so (the
+    /// second-order check: fingerprints of the state and of the free
+    /// coordinates); cleared by every factorization.
+    pub tag: Option<(u64, u64)>,
+}
+
+/// Fingerprints of a state's bits and of a free-coordinate mask (to
+/// recognize what a factor belongs to).
+pub fn fingerprint(x: &[f64], free: &[bool]) -> (u64, u64) {
+    let fold = |it: &mut dyn Iterator<Item = u64>| it.fold(0xcbf29ce484222325u64, |h, b| (h ^ b).wrapping_mul(0x100000001b3));
+    (fold(&mut x.iter().map(|v| v.to_bits())), fold(&mut free.iter().map(|&f| f as u64)))
 }
 
 fn req_bytes(r: StackReq) -> usize {
@@ -50,9 +65,11 @@ impl Cholesky {
 
     fn factor_as(&mut self, h: &SparseColMat<usize, f64>, shift: f64, x: &[f64], ldlt: bool) -> bool {
         let s = h.symbolic();
+        self.tag = None;
         if self.symbolic.is_none() || self.pattern.0 != s.col_ptr() || self.pattern.1 != s.row_idx() {
             let _t = crate::profile::Timer::start(crate::profile::Phase::Symbolic);
-            let (fwd, inv) = nested_dissection(s, x);
+            self.order = self.preset.take().filter(|o| 3 * o.len() == h.ncols()).unwrap_or_else(|| vertex_order(s, x));
+            let (fwd, inv) = permutation(&self.order);
             let perm = PermRef::new_checked(&fwd, &inv, fwd.len());
             let Ok(sym) = factorize_symbolic_cholesky(s, Side::Lower, SymmetricOrdering::Custom(perm), Default::default()) else {
                 return false;
@@ -118,6 +135,16 @@ impl Cholesky {
         } else {
             LltRef::new(sym, &self.factor).solve_in_place_with_conj(Conj::No, rhs, Par::Seq, stack);
         }
+    }
+
+    /// An empty factor whose first symbolic analysis uses `order`.
+    pub fn with_order(order: Vec<u32>) -> Cholesky {
+        Cholesky { preset: Some(order), ..Default::default() }
+    }
+
+    /// The vertex order of the current symbolic analysis (empty before the first).
+    pub fn vertex_order(&self) -> &[u32] {
+        &self.order
     }
 
     /// Nonzeros of the factor.

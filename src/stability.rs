@@ -241,7 +241,10 @@ pub fn analyze_reusing(p: &Problem, x: &[f64], all: bool, chol: Cholesky) -> Res
     let lambda_min_all = if all { 1.0 / eig(&op, &proj_free).0 - shift } else { f64::NAN };
     let (theta, mode, k, residual) = eig(&op_rot, &proj_rot);
     let stability = Stability { lambda_min: 1.0 / theta - shift, lambda_min_all, lambda_rotation, shift, steps: k, residual, mode };
-    Ok((stability, chol.into_inner()))
+    let mut chol = chol.into_inner();
+    // the values are the factor at this state, for this problem
+    chol.tag = Some(crate::sparse_cholesky::fingerprint(x, &p.free));
+    Ok((stability, chol))
 }
 
 /// True when the (indefinite, unpivoted) factor in `chol` solves `H y = b`

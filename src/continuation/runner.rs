@@ -82,8 +82,21 @@ impl<'o> Runner<'o> {
             trace_back: None,
             seconds: 0.0,
             profile: Vec::new(),
+            ordering: None,
         });
         let seconds_before = state.seconds;
+        // a resumed run rebuilds the factor the interrupted one had kept
+        if let (Some(order), true) = (&state.ordering, spec.stability) {
+            let target = match spec.control {
+                Control::Force => Target::Force(state.here.force),
+                _ => Target::Displacement(state.here.z),
+            };
+            let p = problem(&model, &settings, &target);
+            model.refresh(&state.x);
+            if let Ok((_, chol)) = crate::stability::analyze_reusing(&p, &state.x, false, crate::sparse_cholesky::Cholesky::with_order(order.clone())) {
+                *settings.factor.borrow_mut() = Some(chol);
+            }
+        }
         Runner { spec, model, settings, state, d, rings, thresholds, out, started: std::time::Instant::now(), seconds_before, step_start: crate::profile::snapshot() }
     }
 
@@ -330,10 +343,16 @@ impl<'o> Runner<'o> {
     pub(super) fn accept(&mut self, c: Candidate, extra: Vec<Event>) -> crate::error::Result<()> {
         // an intersecting state is an error, never a row
         self.model.check_intersections(&c.x, &format!("the equilibrium at F = {} z = {} that would have been step {}", c.force, c.z, self.state.rows.len()))?;
-        // the run's factor lives within a step: its ordering (computed at the
-        // first factorization's positions) must not depend on whether the
-        // run was resumed here, or the resumed curve would differ in round-off
-        *self.settings.factor.borrow_mut() = None;
+        // the check's factor at this state goes on to the next step (its first
+        // Newton step, and the symbolic analysis); its vertex order goes into
+        // the checkpoint, so that a resumed run factorizes exactly this again
+        // (any other factor is dropped: a resumed run could not rebuild it)
+        let here = crate::sparse_cholesky::fingerprint(&c.x, &problem(&self.model, &self.settings, &c.target).free);
+        let kept = self.settings.factor.borrow().as_ref().is_some_and(|f| f.tag == Some(here));
+        self.state.ordering = if kept { self.settings.factor.borrow().as_ref().map(|f| f.vertex_order().to_vec()) } else { None };
+        if !kept {
+            *self.settings.factor.borrow_mut() = None;
+        }
         let row = self.row(&c);
         let branch_changed = c.branch != self.state.branch;
         if branch_changed {

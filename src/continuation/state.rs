@@ -72,6 +72,11 @@ pub struct RunState {
     /// Where each row's time went (`profile.csv`), row by row.
     #[serde(default)]
     pub profile: Vec<crate::profile::Breakdown>,
+    /// The vertex order of the sparse Cholesky the run holds for its next
+    /// step (the second-order check's at `x`), so that a resumed run
+    /// rebuilds the identical factor; None when it holds none.
+    #[serde(default)]
+    pub ordering: Option<Vec<u32>>,
 }
 
 /// The forward continuation from the d-cone's snapped state, put aside

@@ -106,6 +106,12 @@ pub(crate) fn backtrack(p: &Problem, s: &mut State, mut d: Vec<f64>, max_disp: f
     None
 }
 
+/// A chord step (on a handed-over factor) is taken only when no vertex moves
+/// farther than this (sigma): a tangent prediction's first correction is of
+/// second order in the step, far smaller; a larger one means the factor's
+/// state was near an instability.
+pub const CHORD_CAP: f64 = 0.05;
+
 /// The most cap lengths one extended step may take.
 pub const MAX_EXTENSION: f64 = 32.0;
 
@@ -199,14 +205,27 @@ impl Minimizer for Newton {
         if let Some(fail) = self.stall.check(&s.g) {
             return fail;
         }
-        let h = p.hessian(&s.x);
-        if h.val().iter().any(|v| !v.is_finite()) {
-            return Step::Fail(Termination::NonFinite, format!("the Hessian is not finite: {}; check the start for overlapping vertices", p.model.describe_non_finite(&s.x)));
-        }
-        let diag_scale = diagonal_scale(&h);
-        let mu_min = 1e-12 * diag_scale;
-        let Some(mu) = factor_shifted(p, &mut self.cholesky, &h, self.mu, mu_min, &s.x) else {
-            return Step::Fail(Termination::Stalled, "no shift made the Hessian factorizable; try --method newton-cg".into());
+        // the first step may be a chord step on a handed-over factor of a
+        // nearby state's Hessian (the continuation's last second-order check),
+        // when it is a definite factor for this problem's coordinates
+        let chord = match (s.iteration, self.cholesky.tag, self.cholesky.factored_shift()) {
+            (0, Some((_, free)), Some(shift)) if free == crate::sparse_cholesky::fingerprint(&[], &p.free).1 => Some(shift),
+            _ => None,
+        };
+        let (mu, mu_min) = if let Some(shift) = chord {
+            self.cholesky.tag = None;
+            (shift, 0.0)
+        } else {
+            let h = p.hessian(&s.x);
+            if h.val().iter().any(|v| !v.is_finite()) {
+                return Step::Fail(Termination::NonFinite, format!("the Hessian is not finite: {}; check the start for overlapping vertices", p.model.describe_non_finite(&s.x)));
+            }
+            let diag_scale = diagonal_scale(&h);
+            let mu_min = 1e-12 * diag_scale;
+            let Some(mu) = factor_shifted(p, &mut self.cholesky, &h, self.mu, mu_min, &s.x) else {
+                return Step::Fail(Termination::Stalled, "no shift made the Hessian factorizable; try --method newton-cg".into());
+            };
+            (mu, mu_min)
         };
         if mu != self.mu {
             self.full_steps = 0;
@@ -214,6 +233,12 @@ impl Minimizer for Newton {
         let mut d: Vec<f64> = s.g.iter().map(|v| -v).collect();
         self.cholesky.solve(&mut d);
         p.project(&mut d);
+        if chord.is_some() && !(max_step(&d) <= CHORD_CAP) {
+            // near an instability the stale factor amplifies the force's
+            // component along the softening mode: not a correction, refactorize
+            self.failures += 1;
+            return Step::Continue;
+        }
         // shifted (the Hessian is indefinite): is the step a direction of
         // negative curvature? (one Hessian-vector product)
         let negative = mu > 0.0 && {
@@ -236,6 +261,11 @@ impl Minimizer for Newton {
                 self.full_steps = 0;
             }
             self.failures = 0;
+            return Step::Continue;
+        }
+        if chord.is_some() {
+            // the handed-over factor did not serve: factorize here
+            self.failures += 1;
             return Step::Continue;
         }
         // retry with a larger shift (a more gradient-like step) a few times
