@@ -68,12 +68,14 @@ impl Cholesky {
         self.tag = None;
         if self.symbolic.is_none() || self.pattern.0 != s.col_ptr() || self.pattern.1 != s.row_idx() {
             let _t = crate::profile::Timer::start(crate::profile::Phase::Symbolic);
-            self.order = self.preset.take().filter(|o| 3 * o.len() == h.ncols()).unwrap_or_else(|| vertex_order(s, x));
-            let (fwd, inv) = permutation(&self.order);
+            let order = self.preset.take().filter(|o| 3 * o.len() == h.ncols()).unwrap_or_else(|| vertex_order(s, x));
+            let (fwd, inv) = permutation(&order);
             let perm = PermRef::new_checked(&fwd, &inv, fwd.len());
             let Ok(sym) = factorize_symbolic_cholesky(s, Side::Lower, SymmetricOrdering::Custom(perm), Default::default()) else {
+                self.ok = false;
                 return false;
             };
+            self.order = order;
             self.pattern = (s.col_ptr().to_vec(), s.row_idx().to_vec());
             self.diagonal = (0..h.ncols())
                 .filter_map(|c| (s.col_ptr()[c]..s.col_ptr()[c + 1]).find(|&k| s.row_idx()[k] == c))

@@ -28,7 +28,10 @@ use serde::Serialize;
 
 #[derive(Clone, Debug, Serialize)]
 pub struct Stability {
-    /// Lowest eigenvalue orthogonal to the rigid rotation about z.
+    /// Lowest eigenvalue orthogonal to the rigid rotation about z; where the
+    /// Hessian is indefinite and its `L D L^T` serves, the negative
+    /// eigenvalue nearest zero (the one that crossed; below -1e-8, else the
+    /// lowest from a shifted factorization).
     pub lambda_min: f64,
     /// Lowest eigenvalue with nothing projected out.
     pub lambda_min_all: f64,
@@ -118,7 +121,9 @@ fn lanczos(n: usize, steps: usize, op: &dyn Fn(&[f64]) -> Vec<f64>, project: &dy
         let i = pick(&e);
         let theta = e.eigenvalues[i];
         residual = bn * e.eigenvectors[(j, i)].abs() / theta.abs().max(1e-300);
-        if residual <= RESIDUAL || bn < 1e-12 * a.abs().max(1e-300) || j + 1 == steps.min(n) {
+        // no negative Ritz value after 20 steps: none worth waiting for
+        let hopeless = wanted == Wanted::MostNegative && j >= 20 && theta > 0.0;
+        if residual <= RESIDUAL || hopeless || bn < 1e-12 * a.abs().max(1e-300) || j + 1 == steps.min(n) {
             break;
         }
         beta.push(bn);
@@ -180,44 +185,6 @@ pub fn analyze_reusing(p: &Problem, x: &[f64], all: bool, chol: Cholesky) -> Res
     let mut hr = vec![0.0; n];
     p.hvp(x, &r, &mut hr);
     let lambda_rotation = dot(&r, &hr);
-    let mut shift = 0.0;
-    p.count_factorization();
-    if !chol.factor(&h, 0.0, x) {
-        p.count_factorization();
-        if !(chol.factor_ldlt(&h, 0.0, x) && solves_accurately(&h, &mut chol)) {
-            // 1e-6 diag * 4^15 = 1.07e3 diag: a bounded schedule
-            shift = 1e-6 * diag.max(1e-300);
-            for tries in 0.. {
-                p.count_factorization();
-                if chol.factor(&h, shift, x) {
-                    break;
-                }
-                shift *= 4.0;
-                if tries >= 16 || !(shift <= 1e3 * diag) {
-                    return Err(format!("the Hessian did not become positive definite with shifts up to {shift:e}"));
-                }
-            }
-        }
-    }
-    let indefinite = chol.is_ldlt();
-    let chol = std::cell::RefCell::new(chol);
-    let op = |v: &[f64]| {
-        let mut w = v.to_vec();
-        chol.borrow_mut().solve(&mut w);
-        w
-    };
-    // the inverse of the Hessian compressed to the complement of the
-    // rotation r, exactly: y = A^-1 b - (r.A^-1 b / r.A^-1 r) A^-1 r
-    let u = op(&r);
-    let c = dot(&r, &u);
-    let op_rot = |v: &[f64]| {
-        let mut w = op(v);
-        if c.abs() > 0.0 && c.is_finite() {
-            let a = dot(&r, &w) / c;
-            w.iter_mut().zip(&u).for_each(|(wi, ui)| *wi -= a * ui);
-        }
-        w
-    };
     let steps = 60;
     let proj_free = |v: &mut [f64]| p.project(v);
     let proj_rot = |v: &mut [f64]| {
@@ -225,30 +192,98 @@ pub fn analyze_reusing(p: &Problem, x: &[f64], all: bool, chol: Cholesky) -> Res
         let c = dot(v, &r);
         v.iter_mut().zip(&r).for_each(|(vi, ri)| *vi -= c * ri);
     };
-    // an indefinite inverse: the negative eigenvalue nearest zero, else
-    // (the only negative one was the rotation's) the lowest positive one
-    let eig = |op: &dyn Fn(&[f64]) -> Vec<f64>, proj: &dyn Fn(&mut [f64])| -> (f64, Vec<f64>, usize, f64) {
-        if indefinite {
-            let neg = lanczos(n, steps, op, proj, Wanted::MostNegative);
-            if neg.0 < 0.0 {
-                return neg;
+    p.count_factorization();
+    if !chol.factor(&h, 0.0, x) {
+        p.count_factorization();
+        if chol.factor_ldlt(&h, 0.0, x) && solves_accurately(&h, &mut chol) {
+            // the indefinite inverse: the negative eigenvalue nearest zero,
+            // trusted when converged, confirmed by its Rayleigh quotient and
+            // beyond the saddle tolerance (else the shifted factorization
+            // below decides, which finds the lowest eigenvalue)
+            let cell = std::cell::RefCell::new(std::mem::take(&mut chol));
+            let found = {
+                let (op, op_rot) = compressed(&cell, &r);
+                let (theta, mode, k, residual) = lanczos(n, steps, &op_rot, &proj_rot, Wanted::MostNegative);
+                let mut hv = vec![0.0; n];
+                p.hvp(x, &mode, &mut hv);
+                let confirmed = theta < 0.0 && residual <= 1e-6 && dot(&mode, &hv) < 0.0 && 1.0 / theta < -1e-8;
+                confirmed.then(|| {
+                    let lambda_min_all = if all {
+                        let t = lanczos(n, steps, &op, &proj_free, Wanted::MostNegative).0;
+                        if t < 0.0 { 1.0 / t } else { 1.0 / theta }
+                    } else {
+                        f64::NAN
+                    };
+                    Stability { lambda_min: 1.0 / theta, lambda_min_all, lambda_rotation, shift: 0.0, steps: k, residual, mode }
+                })
+            };
+            chol = cell.into_inner();
+            if let Some(stability) = found {
+                chol.tag = Some(crate::sparse_cholesky::fingerprint(x, &p.free));
+                return Ok((stability, chol));
             }
-            let pos = lanczos(n, steps, op, proj, Wanted::Largest);
-            return (pos.0, pos.1, neg.2 + pos.2, pos.3);
         }
-        lanczos(n, steps, op, proj, Wanted::Largest)
+        // 1e-6 diag * 4^15 = 1.07e3 diag: a bounded schedule
+        let mut shift = 1e-6 * diag.max(1e-300);
+        for tries in 0.. {
+            p.count_factorization();
+            if chol.factor(&h, shift, x) {
+                break;
+            }
+            shift *= 4.0;
+            if tries >= 16 || !(shift <= 1e3 * diag) {
+                return Err(format!("the Hessian did not become positive definite with shifts up to {shift:e}"));
+            }
+        }
+        return Ok(definite(p, x, n, steps, chol, shift, all, lambda_rotation, &r, &proj_free, &proj_rot));
+    }
+    Ok(definite(p, x, n, steps, chol, 0.0, all, lambda_rotation, &r, &proj_free, &proj_rot))
+}
+
+type Op<'a> = Box<dyn Fn(&[f64]) -> Vec<f64> + 'a>;
+
+/// The factor's inverse, and the inverse of the Hessian compressed to the
+/// complement of the rotation `r`, exactly: `y = A^-1 b - (r.A^-1 b / r.A^-1 r) A^-1 r`.
+fn compressed<'a>(chol: &'a std::cell::RefCell<Cholesky>, r: &[f64]) -> (Op<'a>, Op<'a>) {
+    let solve = move |v: &[f64]| {
+        let mut w = v.to_vec();
+        chol.borrow_mut().solve(&mut w);
+        w
     };
-    let lambda_min_all = if all { 1.0 / eig(&op, &proj_free).0 - shift } else { f64::NAN };
-    let (theta, mode, k, residual) = eig(&op_rot, &proj_rot);
-    let stability = Stability { lambda_min: 1.0 / theta - shift, lambda_min_all, lambda_rotation, shift, steps: k, residual, mode };
-    let mut chol = chol.into_inner();
-    // the values are the factor at this state, for this problem
+    let u = solve(r);
+    let c = dot(r, &u);
+    let r = r.to_vec();
+    let op_rot = move |v: &[f64]| {
+        let mut w = solve(v);
+        if c.abs() > 0.0 && c.is_finite() {
+            let a = dot(&r, &w) / c;
+            w.iter_mut().zip(&u).for_each(|(wi, ui)| *wi -= a * ui);
+        }
+        w
+    };
+    (Box::new(solve), Box::new(op_rot))
+}
+
+/// Lanczos on `(H + shift I)^-1`, factorized positive definite in `chol`:
+/// the lowest eigenvalue off the rotation (and of everything, with `all`).
+#[allow(clippy::too_many_arguments)]
+fn definite(p: &Problem, x: &[f64], n: usize, steps: usize, chol: Cholesky, shift: f64, all: bool, lambda_rotation: f64, r: &[f64], proj_free: &dyn Fn(&mut [f64]), proj_rot: &dyn Fn(&mut [f64])) -> (Stability, Cholesky) {
+    let cell = std::cell::RefCell::new(chol);
+    let stability = {
+        let (op, op_rot) = compressed(&cell, r);
+        let theta_all = if all { lanczos(n, steps, &op, proj_free, Wanted::Largest).0 } else { f64::NAN };
+        let (theta, mode, k, residual) = lanczos(n, steps, &op_rot, proj_rot, Wanted::Largest);
+        Stability { lambda_min: 1.0 / theta - shift, lambda_min_all: 1.0 / theta_all - shift, lambda_rotation, shift, steps: k, residual, mode }
+    };
+    let mut chol = cell.into_inner();
     chol.tag = Some(crate::sparse_cholesky::fingerprint(x, &p.free));
-    Ok((stability, chol))
+    (stability, chol)
 }
 
 /// True when the (indefinite, unpivoted) factor in `chol` solves `H y = b`
-/// for a random `b` to a relative residual of 1e-8.
+/// for a random `b` with a normwise backward error
+/// `|H y - b| / (|H| |y| + |b|)` of at most 1e-12 (a stable solve gives
+/// about 1e-16; `|H|` is bounded by the largest absolute column sum).
 fn solves_accurately(h: &faer::sparse::SparseColMat<usize, f64>, chol: &mut Cholesky) -> bool {
     let n = h.ncols();
     let mut rng = SplitMix64::new(777);
@@ -257,5 +292,7 @@ fn solves_accurately(h: &faer::sparse::SparseColMat<usize, f64>, chol: &mut Chol
     chol.solve(&mut y);
     let hy = crate::model::sparse_matvec(h, &y);
     let res: f64 = hy.iter().zip(&b).map(|(a, c)| (a - c) * (a - c)).sum::<f64>().sqrt();
-    y.iter().all(|v| v.is_finite()) && res <= 1e-8 * dot(&b, &b).sqrt()
+    let cp = h.symbolic().col_ptr();
+    let h_norm = (0..n).map(|c| h.val()[cp[c]..cp[c + 1]].iter().map(|v| v.abs()).sum::<f64>()).fold(0.0, f64::max);
+    y.iter().all(|v| v.is_finite()) && res <= 1e-12 * (h_norm * dot(&y, &y).sqrt() + dot(&b, &b).sqrt())
 }

@@ -103,6 +103,21 @@ impl<'o> Runner<'o> {
     /// Writes the checkpoint (and the outputs derived from it), with the time so far.
     pub fn checkpoint(&mut self) -> crate::error::Result<()> {
         self.state.seconds = self.seconds_before + self.started.elapsed().as_secs_f64();
+        // the check's factor at the current state goes on to the next step
+        // (its first Newton step, and the symbolic analysis); its vertex
+        // order goes into the checkpoint, so that a resumed run factorizes
+        // exactly this again; any other factor is dropped (a resumed run
+        // could not rebuild it)
+        let target = match self.spec.control {
+            Control::Force => Target::Force(self.state.here.force),
+            _ => Target::Displacement(self.state.here.z),
+        };
+        let here = crate::sparse_cholesky::fingerprint(&self.state.x, &problem(&self.model, &self.settings, &target).free);
+        let kept = self.spec.stability && self.settings.factor.borrow().as_ref().is_some_and(|f| f.tag == Some(here));
+        self.state.ordering = if kept { self.settings.factor.borrow().as_ref().map(|f| f.vertex_order().to_vec()) } else { None };
+        if !kept {
+            *self.settings.factor.borrow_mut() = None;
+        }
         self.out.checkpoint(&self.state)
     }
 
@@ -343,16 +358,6 @@ impl<'o> Runner<'o> {
     pub(super) fn accept(&mut self, c: Candidate, extra: Vec<Event>) -> crate::error::Result<()> {
         // an intersecting state is an error, never a row
         self.model.check_intersections(&c.x, &format!("the equilibrium at F = {} z = {} that would have been step {}", c.force, c.z, self.state.rows.len()))?;
-        // the check's factor at this state goes on to the next step (its first
-        // Newton step, and the symbolic analysis); its vertex order goes into
-        // the checkpoint, so that a resumed run factorizes exactly this again
-        // (any other factor is dropped: a resumed run could not rebuild it)
-        let here = crate::sparse_cholesky::fingerprint(&c.x, &problem(&self.model, &self.settings, &c.target).free);
-        let kept = self.settings.factor.borrow().as_ref().is_some_and(|f| f.tag == Some(here));
-        self.state.ordering = if kept { self.settings.factor.borrow().as_ref().map(|f| f.vertex_order().to_vec()) } else { None };
-        if !kept {
-            *self.settings.factor.borrow_mut() = None;
-        }
         let row = self.row(&c);
         let branch_changed = c.branch != self.state.branch;
         if branch_changed {

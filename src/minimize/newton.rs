@@ -207,14 +207,24 @@ impl Minimizer for Newton {
         }
         // the first step may be a chord step on a handed-over factor of a
         // nearby state's Hessian (the continuation's last second-order check),
-        // when it is a definite factor for this problem's coordinates
-        let chord = match (s.iteration, self.cholesky.tag, self.cholesky.factored_shift()) {
-            (0, Some((_, free)), Some(shift)) if free == crate::sparse_cholesky::fingerprint(&[], &p.free).1 => Some(shift),
-            _ => None,
-        };
-        let (mu, mu_min) = if let Some(shift) = chord {
-            self.cholesky.tag = None;
-            (shift, 0.0)
+        // when it is an unshifted definite factor for this problem's coordinates
+        let mut chord = s.iteration == 0
+            && self.cholesky.factored_shift() == Some(0.0)
+            && self.cholesky.tag.is_some_and(|(_, free)| free == crate::sparse_cholesky::fingerprint(&[], &p.free).1);
+        self.cholesky.tag = None;
+        let mut d: Vec<f64> = s.g.iter().map(|v| -v).collect();
+        if chord {
+            self.cholesky.solve(&mut d);
+            p.project(&mut d);
+            if !(max_step(&d) <= CHORD_CAP) {
+                // near an instability the stale factor amplifies the force's
+                // component along the softening mode: not a correction, refactorize
+                chord = false;
+                d.iter_mut().zip(&s.g).for_each(|(di, gi)| *di = -gi);
+            }
+        }
+        let (mu, mu_min) = if chord {
+            (0.0, 0.0)
         } else {
             let h = p.hessian(&s.x);
             if h.val().iter().any(|v| !v.is_finite()) {
@@ -225,19 +235,12 @@ impl Minimizer for Newton {
             let Some(mu) = factor_shifted(p, &mut self.cholesky, &h, self.mu, mu_min, &s.x) else {
                 return Step::Fail(Termination::Stalled, "no shift made the Hessian factorizable; try --method newton-cg".into());
             };
+            self.cholesky.solve(&mut d);
+            p.project(&mut d);
             (mu, mu_min)
         };
         if mu != self.mu {
             self.full_steps = 0;
-        }
-        let mut d: Vec<f64> = s.g.iter().map(|v| -v).collect();
-        self.cholesky.solve(&mut d);
-        p.project(&mut d);
-        if chord.is_some() && !(max_step(&d) <= CHORD_CAP) {
-            // near an instability the stale factor amplifies the force's
-            // component along the softening mode: not a correction, refactorize
-            self.failures += 1;
-            return Step::Continue;
         }
         // shifted (the Hessian is indefinite): is the step a direction of
         // negative curvature? (one Hessian-vector product)
@@ -263,9 +266,8 @@ impl Minimizer for Newton {
             self.failures = 0;
             return Step::Continue;
         }
-        if chord.is_some() {
-            // the handed-over factor did not serve: factorize here
-            self.failures += 1;
+        if chord {
+            // the handed-over factor did not serve: factorize here next
             return Step::Continue;
         }
         // retry with a larger shift (a more gradient-like step) a few times
