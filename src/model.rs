@@ -245,12 +245,19 @@ impl Model {
 
     /// The assembled sparse Hessian (full, symmetric).
     pub fn hessian(&self, x: &[f64]) -> SparseColMat<usize, f64> {
+        self.assemble_hessian(x, &mut Vec::new(), None)
+    }
+
+    /// The assembled sparse Hessian from the terms' blocks, emitted into
+    /// `blocks` (a buffer kept by the caller); coordinates with
+    /// `free[k] == false` get an identity row and column.
+    pub fn assemble_hessian(&self, x: &[f64], blocks: &mut Vec<Block>, free: Option<&[bool]>) -> SparseColMat<usize, f64> {
         crate::profile::timed(crate::profile::Phase::Assembly, || {
-            let mut blocks: Vec<Block> = Vec::new();
+            blocks.clear();
             for t in &self.terms {
-                t.hessian_blocks(x, &mut blocks);
+                t.hessian_blocks(x, blocks);
             }
-            crate::energy::hessian::assemble_cached(self.n_vertices(), &mut blocks, None)
+            crate::energy::hessian::assemble_cached(self.n_vertices(), blocks, free)
         })
     }
 

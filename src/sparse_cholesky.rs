@@ -40,8 +40,17 @@ pub struct Cholesky {
 /// Fingerprints of a state's bits and of a free-coordinate mask (to
 /// recognize what a factor belongs to).
 pub fn fingerprint(x: &[f64], free: &[bool]) -> (u64, u64) {
-    let fold = |it: &mut dyn Iterator<Item = u64>| it.fold(0xcbf29ce484222325u64, |h, b| (h ^ b).wrapping_mul(0x100000001b3));
-    (fold(&mut x.iter().map(|v| v.to_bits())), fold(&mut free.iter().map(|&f| f as u64)))
+    (fnv(x.iter().map(|v| v.to_bits())), free_fingerprint(free))
+}
+
+/// The free-coordinate half of [`fingerprint`].
+pub fn free_fingerprint(free: &[bool]) -> u64 {
+    fnv(free.iter().map(|&f| f as u64))
+}
+
+/// FNV-1a over 64-bit words.
+fn fnv(words: impl Iterator<Item = u64>) -> u64 {
+    words.fold(0xcbf29ce484222325u64, |h, b| (h ^ b).wrapping_mul(0x100000001b3))
 }
 
 fn req_bytes(r: StackReq) -> usize {

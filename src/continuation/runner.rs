@@ -32,6 +32,16 @@ pub struct Anchor {
     pub lambda: f64,
 }
 
+/// The target of the current point itself, for the problem (free
+/// coordinates) its second-order check used: the tip's z free under force
+/// control, held otherwise (arclength's corrector holds it too).
+fn here_target(control: Control, here: Point) -> Target {
+    match control {
+        Control::Force => Target::Force(here.force),
+        _ => Target::Displacement(here.z),
+    }
+}
+
 pub struct Runner<'o> {
     pub spec: RunSpec,
     pub model: Model,
@@ -87,11 +97,7 @@ impl<'o> Runner<'o> {
         let seconds_before = state.seconds;
         // a resumed run rebuilds the factor the interrupted one had kept
         if let (Some(order), true) = (&state.ordering, spec.stability) {
-            let target = match spec.control {
-                Control::Force => Target::Force(state.here.force),
-                _ => Target::Displacement(state.here.z),
-            };
-            let p = problem(&model, &settings, &target);
+            let p = problem(&model, &settings, &here_target(spec.control, state.here));
             model.refresh(&state.x);
             if let Ok((_, chol)) = crate::stability::analyze_reusing(&p, &state.x, false, crate::sparse_cholesky::Cholesky::with_order(order.clone())) {
                 *settings.factor.borrow_mut() = Some(chol);
@@ -108,10 +114,7 @@ impl<'o> Runner<'o> {
         // order goes into the checkpoint, so that a resumed run factorizes
         // exactly this again; any other factor is dropped (a resumed run
         // could not rebuild it)
-        let target = match self.spec.control {
-            Control::Force => Target::Force(self.state.here.force),
-            _ => Target::Displacement(self.state.here.z),
-        };
+        let target = here_target(self.spec.control, self.state.here);
         let here = crate::sparse_cholesky::fingerprint(&self.state.x, &problem(&self.model, &self.settings, &target).free);
         let kept = self.spec.stability && self.settings.factor.borrow().as_ref().is_some_and(|f| f.tag == Some(here));
         self.state.ordering = if kept { self.settings.factor.borrow().as_ref().map(|f| f.vertex_order().to_vec()) } else { None };

@@ -26,11 +26,12 @@ pub struct Settings {
     pub params: Params,
     /// The tip's z at the start: z = z_tip0 - z_tip.
     pub z_tip0: f64,
-    /// The step's sparse Cholesky, handed from each minimization to the
+    /// The run's sparse Cholesky, handed from each minimization to the
     /// second-order check and from the check to the next trial's
-    /// minimization (dropped when a step is accepted): one symbolic analysis
-    /// per step and sparsity pattern, and inside a bracketing the last
-    /// check's factor as the lagged factor of `newton-pcg`'s first iterations.
+    /// minimization: one symbolic analysis per sparsity pattern, the check's
+    /// factor as the first Newton step's chord (or `newton-pcg`'s lagged
+    /// factor). At a checkpoint it is kept only when it is the check's
+    /// factor at the current state (see `Runner::checkpoint`).
     pub factor: std::cell::RefCell<Option<crate::sparse_cholesky::Cholesky>>,
 }
 
@@ -216,17 +217,16 @@ pub fn tangent(p: &Problem, chol: &mut crate::sparse_cholesky::Cholesky, shift: 
     let mut t = vec![0.0; n];
     if b_norm > 0.0 && chol.is_ldlt() {
         // an indefinite Hessian's exact L D L^T (a saddle's branch): solve directly, one refinement
+        let residual = |t: &[f64]| -> Vec<f64> {
+            let mut ht = vec![0.0; n];
+            p.hvp(x, t, &mut ht);
+            project(&mut ht);
+            b.iter().zip(&ht).map(|(bi, hi)| bi - hi).collect()
+        };
         t = precondition(chol, &b);
-        let mut ht = vec![0.0; n];
-        p.hvp(x, &t, &mut ht);
-        project(&mut ht);
-        let mut r: Vec<f64> = b.iter().zip(&ht).map(|(bi, hi)| bi - hi).collect();
-        let dt = precondition(chol, &r);
+        let dt = precondition(chol, &residual(&t));
         t.iter_mut().zip(&dt).for_each(|(ti, di)| *ti += di);
-        p.hvp(x, &t, &mut ht);
-        project(&mut ht);
-        r.iter_mut().zip(b.iter().zip(&ht)).for_each(|(ri, (bi, hi))| *ri = bi - hi);
-        if !(norm(&r) <= 1e-8 * b_norm) {
+        if !(norm(&residual(&t)) <= 1e-8 * b_norm) {
             return None;
         }
     } else if b_norm > 0.0 {

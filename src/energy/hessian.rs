@@ -1,10 +1,10 @@
 //! Assembling 3x3 vertex blocks into a faer `SparseColMat`.
 //!
 //! Blocks are sorted by (column, row) vertex pair (counting sort by column,
-//! then a stable sort of each short column, so duplicates are summed in
-//! emission order: deterministic), merged, and
-//! expanded straight into compressed columns; every vertex gets a diagonal
-//! block, so the pattern always holds the diagonal. This is far cheaper than
+//! then a sort of each short column by (row, emission index), so duplicates
+//! are summed in emission order: deterministic) and summed straight into
+//! compressed columns; every vertex gets a diagonal block, so the pattern
+//! always holds the diagonal. This is far cheaper than
 //! sorting nine scalar triplets per block. Where the terms emit the same
 //! blocks as last time, a [`Plan`] of the last assembly scatters them
 //! without sorting.
@@ -40,9 +40,7 @@ pub fn assemble_cached(n_vertices: usize, blocks: &mut Vec<Block>, free: Option<
 
 /// As [`assemble`], reusing (and refreshing) `plan`.
 pub fn assemble_planned(n_vertices: usize, blocks: &mut Vec<Block>, free: Option<&[bool]>, plan: &mut Plan) -> SparseColMat<usize, f64> {
-    for v in 0..n_vertices as u32 {
-        blocks.push(Block { row: v, col: v, m: [[0.0; 3]; 3] });
-    }
+    push_diagonal(n_vertices, blocks);
     let same = plan.symbolic.is_some()
         && plan.keys.len() == blocks.len()
         && plan.free.as_deref() == free
@@ -73,10 +71,13 @@ pub fn assemble_planned(n_vertices: usize, blocks: &mut Vec<Block>, free: Option
 /// The Hessian from `blocks` on `n_vertices` vertices. Coordinates with
 /// `free[k] == false` get an identity row and column (held coordinates).
 pub fn assemble(n_vertices: usize, blocks: &mut Vec<Block>, free: Option<&[bool]>) -> SparseColMat<usize, f64> {
-    for v in 0..n_vertices as u32 {
-        blocks.push(Block { row: v, col: v, m: [[0.0; 3]; 3] });
-    }
+    push_diagonal(n_vertices, blocks);
     assemble_fresh(n_vertices, blocks, free, None)
+}
+
+/// A zero diagonal block per vertex (the pattern always holds the diagonal).
+fn push_diagonal(n_vertices: usize, blocks: &mut Vec<Block>) {
+    blocks.extend((0..n_vertices as u32).map(|v| Block { row: v, col: v, m: [[0.0; 3]; 3] }));
 }
 
 /// Held coordinates: identity rows and columns.

@@ -210,7 +210,7 @@ impl Minimizer for Newton {
         // when it is an unshifted definite factor for this problem's coordinates
         let mut chord = s.iteration == 0
             && self.cholesky.factored_shift() == Some(0.0)
-            && self.cholesky.tag.is_some_and(|(_, free)| free == crate::sparse_cholesky::fingerprint(&[], &p.free).1);
+            && self.cholesky.tag.is_some_and(|(_, free)| free == crate::sparse_cholesky::free_fingerprint(&p.free));
         self.cholesky.tag = None;
         let mut d: Vec<f64> = s.g.iter().map(|v| -v).collect();
         if chord {

@@ -111,14 +111,7 @@ impl<'a> Problem<'a> {
     /// The assembled Hessian with held rows and columns replaced by the identity
     /// (shifts are applied by [`crate::sparse_cholesky::Cholesky::factor`]).
     pub fn hessian(&self, x: &[f64]) -> SparseColMat<usize, f64> {
-        crate::profile::timed(crate::profile::Phase::Assembly, || {
-            let mut blocks = self.blocks.lock().expect("block buffer");
-            blocks.clear();
-            for t in &self.model.terms {
-                t.hessian_blocks(x, &mut blocks);
-            }
-            crate::energy::hessian::assemble_cached(self.model.n_vertices(), &mut blocks, Some(&self.free))
-        })
+        self.model.assemble_hessian(x, &mut self.blocks.lock().expect("block buffer"), Some(&self.free))
     }
 
     pub fn count_factorization(&self) {
