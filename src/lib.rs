@@ -8,6 +8,7 @@
 //! The data path reads left to right: [`scene`] -> [`mesh`] -> [`model`]
 //! (the [`energy`] terms over [`geometry`] kernels and the [`neighbor`]
 //! lists) -> commands and writers ([`io`]).
+pub mod analysis;
 pub mod commands;
 pub mod contact;
 pub mod continuation;

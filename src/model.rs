@@ -267,6 +267,19 @@ impl Model {
         crate::profile::timed(crate::profile::Phase::Evaluate, || self.energies_untimed(x, grad))
     }
 
+    /// Each term's per-vertex energy shares at `x` ([`Term::vertex_energies`]),
+    /// in the order of `terms`; the tip load is left out.
+    pub fn vertex_energies(&self, x: &[f64]) -> Vec<(TermKind, Vec<f64>)> {
+        self.terms
+            .iter()
+            .map(|t| {
+                let mut v = vec![0.0; self.n_vertices()];
+                t.vertex_energies(x, &mut v);
+                (t.kind(), v)
+            })
+            .collect()
+    }
+
     fn energies_untimed(&self, x: &[f64], grad: Option<&mut [f64]>) -> Energies {
         let mut e = Energies::default();
         match grad {

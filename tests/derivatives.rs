@@ -21,6 +21,13 @@ fn check_all_terms(label: &str, model: &Model, x: &[f64]) {
             assert!(r.hvp < 1e-6, "{label} {:?}: hvp vs gradient {:e}", t.kind(), r.hvp);
             assert!(r.assembled < 1e-12, "{label} {:?}: assembled Hessian vs hvp {:e}", t.kind(), r.assembled);
         }
+        // the per-vertex shares (the energy density maps) add up to the energy
+        let mut shares = vec![0.0; x.len() / 3];
+        t.vertex_energies(x, &mut shares);
+        let (sum, e) = (shares.iter().sum::<f64>(), t.energy(x));
+        println!("{label} {:?}: vertex shares {sum:.15e} energy {e:.15e}", t.kind());
+        assert!((sum - e).abs() <= 1e-12 * e.abs().max(1e-300) + 1e-300, "{label} {:?}: vertex shares sum to {sum:e}, energy {e:e}", t.kind());
+        assert!(shares.iter().all(|s| s.is_finite() && *s >= -1e-12 * e.abs()), "{label} {:?}: a negative share", t.kind());
     }
 }
 
@@ -47,6 +54,11 @@ impl Term for Whole<'_> {
     fn hessian_blocks(&self, x: &[f64], out: &mut Vec<dcone::energy::Block>) {
         for t in &self.0.terms {
             t.hessian_blocks(x, out);
+        }
+    }
+    fn vertex_energies(&self, x: &[f64], out: &mut [f64]) {
+        for (_, v) in self.0.vertex_energies(x) {
+            out.iter_mut().zip(&v).for_each(|(a, b)| *a += b);
         }
     }
 }

@@ -192,6 +192,15 @@ impl Term for Bend {
         })
     }
 
+    fn vertex_energies(&self, x: &[f64], out: &mut [f64]) {
+        for &[i, j, k, l] in &self.hinges {
+            let e = hinge::energy(self.j, [at(x, i), at(x, j), at(x, k), at(x, l)]);
+            // the hinge's energy lives on its shared edge j-k
+            out[j] += 0.5 * e;
+            out[k] += 0.5 * e;
+        }
+    }
+
     fn energy_gradient(&self, x: &[f64], grad: &mut [f64]) -> f64 {
         let mut nrm = self.scratch.lock().expect("bend scratch");
         self.scatter(&|v: usize| at(x, v), &mut nrm, grad, |c: f64| c)

@@ -83,6 +83,12 @@ impl Term for HoleRing {
         })
     }
 
+    fn vertex_energies(&self, x: &[f64], out: &mut [f64]) {
+        for (i, o) in out.iter_mut().enumerate() {
+            self.contacts(at(x, i), |_, p| *o += p.e);
+        }
+    }
+
     fn energy_gradient(&self, x: &[f64], grad: &mut [f64]) -> f64 {
         parallel::per_vertex(grad, |i| {
             let mut e = 0.0;

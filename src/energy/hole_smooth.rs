@@ -146,6 +146,13 @@ impl Term for HoleSmooth {
         })
     }
 
+    fn vertex_energies(&self, x: &[f64], out: &mut [f64]) {
+        for (i, o) in out.iter_mut().enumerate() {
+            let p = at(x, i);
+            *o += self.in_range(p).map_or(0.0, |rho| self.u(rho, p[2]));
+        }
+    }
+
     fn energy_gradient(&self, x: &[f64], grad: &mut [f64]) -> f64 {
         parallel::per_vertex(grad, |i| {
             let p = at(x, i);

@@ -19,4 +19,7 @@ impl Term for Load {
     }
     fn hvp(&self, _x: &[f64], _v: &[f64], _out: &mut [f64]) {}
     fn hessian_blocks(&self, _x: &[f64], _out: &mut Vec<Block>) {}
+    fn vertex_energies(&self, x: &[f64], out: &mut [f64]) {
+        out[self.tip] += self.energy(x);
+    }
 }

@@ -62,6 +62,12 @@ pub trait Term: Send + Sync {
     fn hvp(&self, x: &[f64], v: &[f64], out: &mut [f64]);
     /// Appends the Hessian at `x` as 3x3 vertex blocks (duplicates are summed).
     fn hessian_blocks(&self, x: &[f64], out: &mut Vec<Block>);
+    /// Adds each vertex's share of the energy at `x` to `out` (length `n`):
+    /// an element's energy split evenly between the vertices it belongs to
+    /// (a bond's two ends, a hinge's shared edge, a WCA pair; a contact with
+    /// the ring goes to its sheet vertex). The shares sum to [`Term::energy`].
+    /// The energy density maps of `dcone figures` (the paper's Fig. 5).
+    fn vertex_energies(&self, x: &[f64], out: &mut [f64]);
     /// For pair terms with a neighbour list: (list builds so far, pairs in the
     /// list, pairs within the cutoff) at `x`.
     fn pair_stats(&self, _x: &[f64]) -> Option<(usize, usize, usize)> {

@@ -92,6 +92,15 @@ impl Term for SelfAvoid {
         })
     }
 
+    fn vertex_energies(&self, x: &[f64], out: &mut [f64]) {
+        self.with_list(x, |list| {
+            // each pair is in both vertices' rows: half of it to each
+            for (i, o) in out.iter_mut().enumerate() {
+                *o += 0.5 * list.neighbors.row(i).iter().filter_map(|&j| self.wca.eval(Self::sep(x, i, j).1)).map(|p| p.e).sum::<f64>();
+            }
+        })
+    }
+
     fn energy_gradient(&self, x: &[f64], grad: &mut [f64]) -> f64 {
         self.with_list(x, |list| {
             0.5 * parallel::per_vertex(grad, |i| {

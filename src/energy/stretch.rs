@@ -63,6 +63,14 @@ impl Term for Stretch {
         });
     }
 
+    fn vertex_energies(&self, x: &[f64], out: &mut [f64]) {
+        for (b, &[i, j]) in self.bonds.iter().enumerate() {
+            let e = self.bond(x, b).1.e;
+            out[i] += 0.5 * e;
+            out[j] += 0.5 * e;
+        }
+    }
+
     fn hessian_blocks(&self, x: &[f64], out: &mut Vec<Block>) {
         parallel::blocks(self.bonds.len(), out, |b, out| {
             let (d, p) = self.bond(x, b);
