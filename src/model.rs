@@ -22,6 +22,8 @@ pub struct Model {
     /// Coordinates (indices into x, `3 vertex + axis`) held in place, e.g. a
     /// truss's supports, or the pin that fixes the rotation about z.
     pub held: Vec<usize>,
+    /// The hole's interaction range (its WCA cutoff, sigma; 0 without a hole).
+    pub hole_reach: f64,
 }
 
 /// Energies per term at one configuration.
@@ -57,6 +59,18 @@ impl Energies {
 }
 
 impl Model {
+    /// True when the tip is pulled (F > 0) and every sheet vertex lies below
+    /// the ring's plane by more than the hole's reach: nothing holds the sheet
+    /// any more, it has been pulled through the hole, and the energy has no
+    /// lower bound (no equilibrium exists at this force).
+    pub fn fell_through(&self, x: &[f64]) -> bool {
+        if self.ring.is_empty() || !(self.load.force > 0.0) {
+            return false;
+        }
+        let plane = self.ring.iter().map(|p| p[2]).fold(f64::INFINITY, f64::min) - self.hole_reach;
+        x.chunks_exact(3).all(|c| c[2] < plane)
+    }
+
     pub fn n_vertices(&self) -> usize {
         self.mesh.n_vertices()
     }

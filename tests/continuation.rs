@@ -30,7 +30,7 @@ fn truss() -> Model {
     let l0 = A.hypot(H);
     let topology = Topology { n_vertices: 3, triangles: Vec::new(), bonds: bonds.clone(), hinges: Vec::new() };
     let mesh = Mesh { positions, topology, rest_lengths: vec![l0; 2], tip: 0, ids: vec![1, 2, 3] };
-    Model { mesh, terms: vec![Box::new(Stretch::new(3, &bonds, &[l0, l0], K))], load: Load { force: 0.0, tip: 0 }, ring: Vec::new(), held: vec![3, 4, 5, 6, 7, 8] }
+    Model { mesh, terms: vec![Box::new(Stretch::new(3, &bonds, &[l0, l0], K))], load: Load { force: 0.0, tip: 0 }, ring: Vec::new(), held: vec![3, 4, 5, 6, 7, 8], hole_reach: 0.0 }
 }
 
 /// The load that holds the apex at height w: F = 2 k w (L0 / L - 1).

@@ -263,3 +263,23 @@ fn just_below_the_dcone_every_method_ends_honestly() {
     let s = analyze(&Problem::new(&model, TipMode::Axis), &x).unwrap();
     assert!(s.lambda_min > 0.0, "Newton just below F_c must end on a minimum: {}", s.lambda_min);
 }
+
+/// A force that pulls the whole sheet through the hole has no equilibrium:
+/// the minimizer says so (`fell_through`) instead of descending for ever.
+#[test]
+fn a_sheet_pulled_through_the_hole_is_reported() {
+    let sc = scene_with_hole("radius = 4.0", "[initial]\nnoise = 0.0\n[load]\nforce = 2.0e6\n", 3.0);
+    let (model, x0) = generated(&sc);
+    let t0 = std::time::Instant::now();
+    let (x, r) = run(&model, Method::Newton, TipMode::Axis, x0, &Params::default());
+    println!("{r:?} in {:.2} s", t0.elapsed().as_secs_f64());
+    assert_eq!(r.status, Termination::FellThrough, "{r:?}");
+    assert!(r.message.contains("pulled through the hole"), "{}", r.message);
+    assert!(model.fell_through(&x));
+    // at a force the ring holds, it converges
+    let sc = scene_with_hole("radius = 4.0", "[initial]\nnoise = 0.0\n[load]\nforce = 100.0\n", 3.0);
+    let (model, x0) = generated(&sc);
+    let (x, r) = run(&model, Method::Newton, TipMode::Axis, x0, &Params::default());
+    assert_eq!(r.status, Termination::Converged, "{r:?}");
+    assert!(!model.fell_through(&x));
+}

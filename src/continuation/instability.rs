@@ -38,6 +38,7 @@ use super::solve::{descend_along, problem, Target};
 use super::state::{Critical, Point, Resume};
 use super::trial::{self, Candidate, Verdict};
 use crate::minimize::problem::max_step;
+use crate::minimize::Termination;
 use crate::rng::SplitMix64;
 use crate::scene::Control;
 
@@ -357,8 +358,10 @@ impl Runner<'_> {
         // the branch ends: the sheet snaps to another state
         let far = if on_branch { self.switch_branch(hi.clone(), target) } else { self.leave(&lo_x, lo_mode.as_deref(), target) };
         if !far.converged() {
+            // a sheet pulled through the hole has no state beyond: the message says so
+            let hint = if far.report.status == Termination::FellThrough { "" } else { "; try another [minimize] method" };
             self.state.finished = Some(format!(
-                "the branch ends near F = {} z = {}, and no equilibrium was found beyond it: {} ({}); try another [minimize] method",
+                "the branch ends near F = {} z = {}, and no equilibrium was found beyond it: {} ({}){hint}",
                 crit.force,
                 crit.z,
                 far.report.status.key(),

@@ -44,6 +44,9 @@ pub enum Termination {
     Stalled,
     /// Left the neighbourhood of the start set by [`Params::max_travel`].
     Departed,
+    /// The whole sheet was pulled through the hole (the tip's z free and
+    /// F > 0): no equilibrium exists at this force ([`crate::Model::fell_through`]).
+    FellThrough,
 }
 
 impl Termination {
@@ -57,6 +60,7 @@ impl Termination {
             Termination::NonFinite => "non_finite",
             Termination::Stalled => "stalled",
             Termination::Departed => "departed",
+            Termination::FellThrough => "fell_through",
         }
     }
 }
@@ -200,6 +204,16 @@ pub fn minimize(
                     message = format!("a vertex moved {far:.3} sigma from the start, farther than max_travel = {limit:.3} (iteration {})", s.iteration);
                     break Termination::Departed;
                 }
+            }
+            // with the tip's z free, a sheet pulled through the hole falls forever
+            if p.free[3 * p.model.tip() + 2] && p.model.fell_through(&s.x) {
+                message = format!(
+                    "the whole sheet is below the ring's plane (tip z {:.3} sigma, iteration {}): it was pulled through the hole, and at F = {} no equilibrium exists; use a larger sheet (sheet.radius) or a smaller force",
+                    s.x[3 * p.model.tip() + 2],
+                    s.iteration,
+                    p.model.load.force
+                );
+                break Termination::FellThrough;
             }
             if params.etol > 0.0 && (e_before - s.e).abs() <= params.etol * e_before.abs().max(1e-300) && !converged(&s) {
                 message = format!("relative energy change below etol = {:e} while the max force is {:.3e} > ftol", params.etol, max_force(&s.g));

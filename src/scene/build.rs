@@ -99,5 +99,6 @@ fn assemble(scene: &Scene, mesh: Mesh, ring: Vec<[f64; 3]>) -> Model {
     if scene.load.pin_rotation {
         held.push(3 * rotation_pin(&mesh.positions, mesh.tip, scene.sheet.spacing) + 1);
     }
-    Model { mesh, terms, load, ring, held }
+    let hole_reach = scene.hole.as_ref().map_or(0.0, |h| crate::geometry::radial::Wca::new(h.epsilon, h.sigma).rc);
+    Model { mesh, terms, load, ring, held, hole_reach }
 }
