@@ -58,6 +58,19 @@ pub fn power_law(z: &[f64], f: &[f64], lo: f64, hi: f64) -> Option<PowerLaw> {
     Some(PowerLaw { exponent: l.slope, exponent_err: l.slope_err, prefactor: l.intercept.exp(), lo, hi, n: l.n })
 }
 
+/// The points (z ascending) thinned so that consecutive kept z differ by at
+/// least the factor `1 + step`: the rows a bisection packs closely would make
+/// the local exponent a ratio of round-off.
+pub fn thinned(points: &[(f64, f64)], step: f64) -> Vec<(f64, f64)> {
+    let mut out: Vec<(f64, f64)> = Vec::new();
+    for &p in points {
+        if out.last().is_none_or(|q| p.0 >= q.0 * (1.0 + step)) {
+            out.push(p);
+        }
+    }
+    out
+}
+
 /// `d ln F / d ln z` between neighbouring points (z sorted ascending, both
 /// positive), at the geometric mean of each pair's z.
 pub fn local_exponents(z: &[f64], f: &[f64]) -> Vec<(f64, f64)> {
@@ -93,6 +106,13 @@ mod tests {
         let p = power_law(&z, &f, 0.0, f64::INFINITY).unwrap();
         assert!((p.exponent - b).abs() < 1e-12 && p.exponent_err < 1e-12);
         assert!(local_exponents(&z, &f).iter().all(|(_, s)| (s - b).abs() < 1e-9));
+    }
+
+    #[test]
+    fn thinning_keeps_a_spacing() {
+        let p: Vec<(f64, f64)> = [1.0, 1.001, 1.002, 1.02, 1.5, 1.505, 2.0].iter().map(|&z| (z, z)).collect();
+        let t = thinned(&p, 0.01);
+        assert_eq!(t.iter().map(|q| q.0).collect::<Vec<_>>(), vec![1.0, 1.02, 1.5, 2.0]);
     }
 
     #[test]

@@ -62,6 +62,20 @@ impl Packing {
         b * (alpha * c + s)
     }
 
+    /// `B` by least squares of `U(z)` against `u` with `alpha` given.
+    pub fn fit_b(&self, z: &[f64], u: &[f64], alpha: f64) -> Option<f64> {
+        let (mut gg, mut gu) = (0.0, 0.0);
+        for (&z, &u) in z.iter().zip(u) {
+            let ([c, s], _) = self.parts(z);
+            let g = alpha * c + s;
+            if g.is_finite() {
+                gg += g * g;
+                gu += g * u;
+            }
+        }
+        (gg > 0.0).then(|| gu / gg)
+    }
+
     /// `(B, alpha)` by least squares of `U(z)` against the energies `u`
     /// (linear in `B alpha` and `B`); `None` if fewer than 2 points lie
     /// below `z_c` or the system is singular.
@@ -127,5 +141,6 @@ mod tests {
         let u: Vec<f64> = z.iter().map(|&z| m.energy(z, 2463.0, 3.26)).collect();
         let (b, alpha) = m.fit(&z, &u).unwrap();
         assert!((b / 2463.0 - 1.0).abs() < 1e-9 && (alpha / 3.26 - 1.0).abs() < 1e-9, "{b} {alpha}");
+        assert!((m.fit_b(&z, &u, 3.26).unwrap() / 2463.0 - 1.0).abs() < 1e-12);
     }
 }

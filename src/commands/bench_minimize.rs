@@ -157,10 +157,10 @@ pub fn run(a: BenchMinimizeArgs) -> anyhow::Result<()> {
                 .filter(|s| s.seconds > 0.0)
                 .map(|s| (s.seconds, (((s.energy - e_ref) / e_ref).abs()).max(1e-16)))
                 .collect();
-            series.push(Series { name: r.label.clone(), points, failed: (!r.converged).then(|| r.status.clone()), dashed: false, baseline: r.label.starts_with("LAMMPS"), markers: false });
+            series.push(Series { name: r.label.clone(), points, failed: (!r.converged).then(|| r.status.clone()), dashed: false, baseline: r.label.starts_with("LAMMPS"), markers: false, labels: Vec::new() });
         }
         let title = format!("{name}: R = {}, F = {}, {} vertices", scene.sheet.radius, model.load.force, model.n_vertices());
-        line_chart(&a.out.join(&name), &Chart { title: &title, x_label: "seconds (one core)", y_label: "relative energy error", log_x: true, log_y: true, legend_upper: false }, &series)?;
+        line_chart(&a.out.join(&name), &Chart { title: &title, x_label: "seconds (one core)", y_label: "relative energy error", log_x: true, log_y: true, legend_upper: false, x_twin: None }, &series)?;
     }
     write_atomic(&a.out.join("minimize_bench.csv"), &csv)?;
     println!("{csv}");

@@ -78,6 +78,9 @@ pub enum Command {
     /// Overlay quasi-static and MD curves in one F(z) chart; a table of each MD run's excess force and d-cone.
     #[command(after_help = "Example: dcone compare out/quickstart out/md_v0.01 out/md_v0.005 --out out/compare")]
     Compare(CompareArgs),
+    /// The paper's figures (Fig. 6, 7a, 7b, energies and their maps, the cone), the speed-accuracy chart of model choices, and the table paper against dcone.
+    #[command(after_help = "Example: dcone --threads 1 figures --quick --out out/figures_quick (a few minutes; without --quick the larger scenes take hours)\nReuse runs: --from out/figures (or any directory holding run directories of the same scenes).")]
+    Figures(FiguresArgs),
     /// Draw force_z and energies_z (PNG, SVG) from a run directory's curve.csv and events.json.
     #[command(after_help = "Example: dcone plot out/quickstart")]
     Plot(PlotArgs),
@@ -338,6 +341,22 @@ pub struct RunArgs {
     /// Print exactly one JSON object (the run summary) on stdout.
     #[arg(long)]
     pub json: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct FiguresArgs {
+    /// Output directory (default: out/figures, or out/figures_quick with --quick).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Small scenes (R_h = 5, R = 20; hole radii 3 to 6; the model choices at R_h = 3): a few minutes on one core.
+    #[arg(long)]
+    pub quick: bool,
+    /// Directories to take finished runs of the same scenes from (a run directory, or one holding them by name).
+    #[arg(long, num_args = 1..)]
+    pub from: Vec<PathBuf>,
+    /// No progress lines on stderr.
+    #[arg(long)]
+    pub quiet: bool,
 }
 
 #[derive(Args, Debug)]

@@ -235,7 +235,7 @@ fn chart(out: &Path, stem: &str, curves: &[Curve], cmp: &Comparison, scale: f64,
     if !peaks.is_empty() {
         series.push(Series::markers("MD force drop", peaks));
     }
-    let ch = Chart { title: "force against tip displacement: quasi-static and MD", x_label, y_label: "F (epsilon/sigma)", log_x: false, log_y: false, legend_upper: true };
+    let ch = Chart { title: "force against tip displacement: quasi-static and MD", x_label, y_label: "F (epsilon/sigma)", log_x: false, log_y: false, legend_upper: true, x_twin: None };
     line_chart(&out.join(stem), &ch, &series)?;
     Ok(())
 }

@@ -283,7 +283,7 @@ pub fn plot(dir: &Path, rows: &[MdRow], title: &str) -> anyhow::Result<()> {
         Series::line("force_avg", rows.iter().map(|r| (r.z, r.force_avg)).collect()),
         Series::line("hole_force_avg", rows.iter().map(|r| (r.z, r.hole_force_avg)).collect()),
     ];
-    let chart = Chart { title, x_label: "z (sigma)", y_label: "F (epsilon/sigma)", log_x: false, log_y: false, legend_upper: true };
+    let chart = Chart { title, x_label: "z (sigma)", y_label: "F (epsilon/sigma)", log_x: false, log_y: false, legend_upper: true, x_twin: None };
     line_chart(&dir.join("force_z"), &chart, &series)?;
     Ok(())
 }

@@ -6,6 +6,7 @@ pub mod compare;
 pub mod cli;
 pub mod eval;
 pub mod export;
+pub mod figures;
 pub mod import_lammps;
 pub mod md;
 pub mod minimize;
@@ -37,6 +38,7 @@ fn dispatch(command: Command) -> anyhow::Result<()> {
         Command::Minimize(a) => minimize::run(a),
         Command::Run(a) => run::run(a),
         Command::Plot(a) => plot::run(a),
+        Command::Figures(a) => figures::run(a),
         Command::Md(a) => md::run(a),
         Command::ImportLammps(a) => import_lammps::run(a),
         Command::Compare(a) => compare::run(a),

@@ -8,7 +8,7 @@ use std::path::Path;
 
 /// The rows as lines: before the d-cone, past it, and its branch traced
 /// back, each broken (NaN) where the branch label changes (a jump).
-fn branches(rows: &[Row], events: &[Event], value: impl Fn(&Row) -> f64) -> Vec<(&'static str, Vec<(f64, f64)>)> {
+pub(crate) fn branches(rows: &[Row], events: &[Event], value: impl Fn(&Row) -> f64) -> Vec<(&'static str, Vec<(f64, f64)>)> {
     let dcone_row = events.iter().find(|e| e.kind == "dcone").map_or(usize::MAX, |e| e.step);
     let group = |k: usize, r: &Row| if r.branch.starts_with("dcone_back") { 2 } else if k >= dcone_row { 1 } else { 0 };
     let names = ["before the d-cone", "past the d-cone", "d-cone branch traced back"];
@@ -30,7 +30,7 @@ fn branches(rows: &[Row], events: &[Event], value: impl Fn(&Row) -> f64) -> Vec<
 }
 
 /// The jumps from the end of a branch to the state it snapped to.
-fn jumps(rows: &[Row], events: &[Event], value: impl Fn(&Row) -> f64) -> Vec<[(f64, f64); 2]> {
+pub(crate) fn jumps(rows: &[Row], events: &[Event], value: impl Fn(&Row) -> f64) -> Vec<[(f64, f64); 2]> {
     const SNAPS: [&str; 5] = ["symmetry_breaking", "dcone", "limit_point", "bifurcation", "jump"];
     events
         .iter()
@@ -56,7 +56,7 @@ pub fn write(dir: &Path, rows: &[Row], events: &[Event], title: &str) -> Result<
     }
     let d = crate::scene::spec::TWO_SIXTH;
     let x_label = format!("tip displacement z (sigma; d = {d:.4} sigma)");
-    let chart = Chart { title, x_label: &x_label, y_label: "tip force F (epsilon/sigma)", log_x: false, log_y: false, legend_upper: true };
+    let chart = Chart { title, x_label: &x_label, y_label: "tip force F (epsilon/sigma)", log_x: false, log_y: false, legend_upper: true, x_twin: None };
     line_chart(&dir.join("force_z"), &chart, &series)?;
     let e = |name: &str, f: fn(&Row) -> f64| Series::line(name, rows.iter().map(|r| (r.z, f(r))).collect());
     let series = [
@@ -66,6 +66,6 @@ pub fn write(dir: &Path, rows: &[Row], events: &[Event], title: &str) -> Result<
         e("hole", |r| r.hole),
         e("total", |r| r.total),
     ];
-    let chart = Chart { title, x_label: "tip displacement z (sigma)", y_label: "energy (epsilon)", log_x: false, log_y: false, legend_upper: true };
+    let chart = Chart { title, x_label: "tip displacement z (sigma)", y_label: "energy (epsilon)", log_x: false, log_y: false, legend_upper: true, x_twin: None };
     line_chart(&dir.join("energies_z"), &chart, &series)
 }

@@ -426,6 +426,9 @@ impl<'o> Runner<'o> {
             };
             return at_start.then(|| format!("run.start = {} reached", self.spec.start));
         }
+        if self.spec.stop_after_dcone && self.state.dcone.is_some() {
+            return Some("stop_after_dcone: the d-cone was located".into());
+        }
         if let Some(f) = self.spec.max_force {
             if last.force >= f * (1.0 - 1e-12) {
                 return Some(format!("max_force = {f} reached"));

@@ -132,6 +132,9 @@ pub struct RunSpec {
     /// where it ends (`dcone_end`) and locate the Maxwell point of the two
     /// branches (`dcone_maxwell`), then go on forward.
     pub trace_back: bool,
+    /// End the run at the first accepted step after the d-cone (and its
+    /// trace back): the runs that only need F_c (`dcone figures`' models).
+    pub stop_after_dcone: bool,
     /// Arclength control: the force unit that makes F comparable to z
     /// (default: the slope dF/dz of the first step, so it starts at 45 degrees).
     pub force_scale: Option<f64>,
@@ -161,6 +164,7 @@ impl Default for RunSpec {
             perturbation: 1e-2,
             seed: 1,
             trace_back: true,
+            stop_after_dcone: false,
             force_scale: None,
             satellite_drop: 3.0,
             plateau_slope: 0.1,
