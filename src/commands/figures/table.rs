@@ -109,7 +109,7 @@ pub fn rows(i: &Inputs) -> Vec<Row> {
         drop.map_or("no d-cone".into(), |(b, a)| format!("F drops from {b:.1} to {a:.1} ({:.0} %) under displacement control", 100.0 * (1.0 - a / b))),
         "the bracket of z_c (above)".into(),
         sheet(i.disp),
-        "A first-order transition: the stretched branch ends at a fold and the sheet snaps onto the coexisting d-cone branch; the drop is larger than the paper's because the quasi-static run follows the stretched branch to its end (MD at finite T leaves it earlier, Fig. 6).".into(),
+        "A first-order transition: the stretched branch ends and the sheet snaps onto the coexisting d-cone branch, and the drop is the gap between the two branches at z_c. Where a pull leaves the stretched branch earlier (finite temperature and speed), the gap is smaller; the MD row below gives this sheet's MD drop. The paper's smaller drop is not explained by a run here.".into(),
     ));
     let b_sheet = 3f64.sqrt() / 2.0 * i.disp.state.scene.bend.as_ref().map_or(2850.0, |b| b.j);
     out.push(row(
