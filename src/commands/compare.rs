@@ -200,16 +200,9 @@ pub fn compare(curves: &[Curve], drop: f64) -> anyhow::Result<Comparison> {
     let mut distinct: Vec<f64> = fit.iter().map(|p| p.0).collect();
     distinct.sort_by(f64::total_cmp);
     distinct.dedup();
-    let (a, b) = if distinct.len() >= 2 {
-        let n = fit.len() as f64;
-        let (sx, sy) = (fit.iter().map(|p| p.0).sum::<f64>(), fit.iter().map(|p| p.1).sum::<f64>());
-        let sxx = fit.iter().map(|p| p.0 * p.0).sum::<f64>();
-        let sxy = fit.iter().map(|p| p.0 * p.1).sum::<f64>();
-        let b = (n * sxy - sx * sy) / (n * sxx - sx * sx);
-        (Some((sy - b * sx) / n), Some(b))
-    } else {
-        (None, None)
-    };
+    let (v, e): (Vec<f64>, Vec<f64>) = fit.iter().copied().unzip();
+    let line = if distinct.len() >= 2 { crate::analysis::fit::line(&v, &e) } else { None };
+    let (a, b) = (line.map(|l| l.intercept), line.map(|l| l.slope));
     Ok(Comparison {
         reference: qs.name.clone(),
         reference_dcone_z: qs.dcone.map(|d| d.0),
