@@ -77,6 +77,14 @@ fn figures_quick_writes_every_figure_and_the_table() {
     assert!(!stderr.contains("dcone run "), "a run was computed again:\n{stderr}");
     assert!(stderr.matches("reusing").count() >= 10, "{stderr}");
     assert_eq!(read(&out.join("table.md")), read(&again.join("table.md")), "the same runs give the same table");
+    // `dcone bench models` is the models figure alone, from the same runs
+    let bench = again.join("bench");
+    let o = Command::new(env!("CARGO_BIN_EXE_dcone"))
+        .args(["--threads", "1", "bench", "models", "--quick", "--quiet", "--out", bench.to_str().unwrap(), "--from", out.join("runs").to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(read(&out.join("models.csv")), read(&bench.join("models.csv")));
     let _ = std::fs::remove_dir_all(&again);
     let _ = std::fs::remove_dir_all(PathBuf::from(&out));
 }

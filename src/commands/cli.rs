@@ -99,6 +99,9 @@ pub enum BenchCommand {
     /// MD steps per second, native against LAMMPS on the same scenes; the quasi-static run's cost against the MD pull's.
     #[command(after_help = "Example: dcone --threads 1 bench md problems/bench/md_r50.toml --steps 2000")]
     Md(BenchMdArgs),
+    /// The speed-accuracy chart of model choices alone (the `models` figure of `dcone figures`).
+    #[command(after_help = "Example: dcone --threads 1 bench models --quick --out out/models (about 80 s)")]
+    Models(FiguresArgs),
     /// Every minimizer (and LAMMPS cg, fire) from the same start: time to each tolerance, chart.
     #[command(after_help = "Example: dcone --threads 1 bench minimize --time-limit 20")]
     Minimize(BenchMinimizeArgs),

@@ -45,6 +45,7 @@ fn dispatch(command: Command) -> anyhow::Result<()> {
         Command::Bench { what: BenchCommand::Md(a) } => bench_md::run(a),
         Command::Bench { what: BenchCommand::Eval(a) } => bench::run_eval(a),
         Command::Bench { what: BenchCommand::Minimize(a) } => bench_minimize::run(a),
+        Command::Bench { what: BenchCommand::Models(a) } => figures::run_models(a),
     }
 }
 

@@ -43,6 +43,20 @@ pub fn write_csv(path: &Path, rows: &[Vec<String>]) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// `dcone bench models`: the model-choice runs and their chart only.
+pub fn run_models(a: FiguresArgs) -> anyhow::Result<()> {
+    let out = a.out.clone().unwrap_or_else(|| PathBuf::from(if a.quick { "out/models_quick" } else { "out/models" }));
+    std::fs::create_dir_all(&out).with_context(|| format!("creating --out {}", out.display()))?;
+    let set = scenes::Set::new(a.quick);
+    let jobs = jobs::Jobs::new(&out, &a.from, Some(rayon::current_num_threads()), a.quiet)?;
+    let (fig, models) = models::make(&out, &jobs, &set.force, set.models_rh)?;
+    println!("dcone bench models: {} ({}): {}", out.join("models.png").display(), fig.files.join(", "), fig.caption);
+    if let Some(k) = models.recommended {
+        println!("  within 1e-3 and cheapest: {}", models.choices[k].what);
+    }
+    Ok(())
+}
+
 pub fn run(a: FiguresArgs) -> anyhow::Result<()> {
     let t0 = Instant::now();
     let out = a.out.clone().unwrap_or_else(|| PathBuf::from(if a.quick { "out/figures_quick" } else { "out/figures" }));
