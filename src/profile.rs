@@ -68,20 +68,49 @@ pub struct Timer {
 
 impl Timer {
     pub fn start(phase: Phase) -> Timer {
-        let nested = phase.kernel() && IN_KERNEL.with(|k| k.replace(true));
+        if !phase.kernel() {
+            // a stage: only the outermost of its kind times; while it runs,
+            // a snapshot counts its time so far (a row accepted inside a
+            // stage then gets the stage's time up to it, not the rest's)
+            let mut open = OPEN.lock().unwrap_or_else(|e| e.into_inner());
+            let slot = &mut open[phase.index()];
+            let t0 = Instant::now();
+            match slot {
+                Some((_, depth)) => *depth += 1,
+                None => {
+                    *slot = Some((t0, 1));
+                    CALLS[phase.index()].fetch_add(1, Ordering::Relaxed);
+                }
+            }
+            return Timer { phase, t0: Some(t0) };
+        }
+        let nested = IN_KERNEL.with(|k| k.replace(true));
         Timer { phase, t0: (!nested).then(Instant::now) }
     }
 }
 
+/// The outermost open stage of each kind: (its start, its nesting depth).
+static OPEN: std::sync::Mutex<[Option<(Instant, u32)>; N]> = std::sync::Mutex::new([None; N]);
+
 impl Drop for Timer {
     fn drop(&mut self) {
+        let i = self.phase.index();
+        if !self.phase.kernel() {
+            let mut open = OPEN.lock().unwrap_or_else(|e| e.into_inner());
+            if let Some((t0, depth)) = open[i] {
+                if depth > 1 {
+                    open[i] = Some((t0, depth - 1));
+                } else {
+                    NANOS[i].fetch_add(t0.elapsed().as_nanos() as u64, Ordering::Relaxed);
+                    open[i] = None;
+                }
+            }
+            return;
+        }
         if let Some(t0) = self.t0 {
-            let i = self.phase.index();
             NANOS[i].fetch_add(t0.elapsed().as_nanos() as u64, Ordering::Relaxed);
             CALLS[i].fetch_add(1, Ordering::Relaxed);
-            if self.phase.kernel() {
-                IN_KERNEL.with(|k| k.set(false));
-            }
+            IN_KERNEL.with(|k| k.set(false));
         }
     }
 }
@@ -101,9 +130,12 @@ pub struct Snapshot {
 }
 
 pub fn snapshot() -> Snapshot {
+    let open = *OPEN.lock().unwrap_or_else(|e| e.into_inner());
+    let at = Instant::now();
     Snapshot {
-        at: Instant::now(),
-        nanos: std::array::from_fn(|i| NANOS[i].load(Ordering::Relaxed)),
+        at,
+        // an open stage counts up to now
+        nanos: std::array::from_fn(|i| NANOS[i].load(Ordering::Relaxed) + open[i].map_or(0, |(t0, _)| at.duration_since(t0).as_nanos() as u64)),
         calls: std::array::from_fn(|i| CALLS[i].load(Ordering::Relaxed)),
         iterations: ITERATIONS.load(Ordering::Relaxed),
     }
@@ -252,6 +284,28 @@ pub fn peak_rss() -> u64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A row accepted while a stage is open gets the stage's time up to it:
+    /// a stage never counts more than the interval (before: a bracketing that
+    /// accepted rows put all its time into the row after it).
+    #[test]
+    fn an_open_stage_counts_up_to_a_snapshot() {
+        let a = snapshot();
+        let mid;
+        {
+            let _t = Timer::start(Phase::Predictor);
+            // nested in itself: not counted twice
+            let _u = Timer::start(Phase::Predictor);
+            std::thread::sleep(std::time::Duration::from_millis(20));
+            mid = snapshot();
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        }
+        let end = snapshot();
+        for (b, what) in [(a.until(&mid), "first"), (mid.until(&end), "second"), (a.until(&end), "whole")] {
+            assert!(b.predictor.seconds >= 0.019, "{what}: {b:?}");
+            assert!(b.predictor.seconds <= b.seconds + 1e-9, "{what}: the stage counts more than the interval: {b:?}");
+        }
+    }
 
     #[test]
     fn kernels_are_exclusive_and_stages_inclusive() {
