@@ -76,6 +76,21 @@ impl Packing {
         (gg > 0.0).then(|| gu / gg)
     }
 
+    /// The cosine of the angle between the core and the spiral terms over the
+    /// points `z` (1: proportional, and then `fit` cannot tell B from alpha).
+    pub fn collinearity(&self, z: &[f64]) -> f64 {
+        let (mut cc, mut cs, mut ss) = (0.0, 0.0, 0.0);
+        for &z in z {
+            let ([c, s], _) = self.parts(z);
+            if c.is_finite() && s.is_finite() {
+                cc += c * c;
+                cs += c * s;
+                ss += s * s;
+            }
+        }
+        cs / (cc * ss).sqrt()
+    }
+
     /// `(B, alpha)` by least squares of `U(z)` against the energies `u`
     /// (linear in `B alpha` and `B`); `None` if fewer than 2 points lie
     /// below `z_c` or the system is singular.

@@ -16,8 +16,9 @@
 //!
 //! At `R = a` this is the simply supported plate, `(3 + nu) F a^2 /
 //! (16 pi (1 + nu) B)`; as `R -> infinity` the overhang's rotational
-//! restraint halves the gap to the clamped plate's `F a^2 / (16 pi B)`
-//! (it gives `F a^2 / (8 pi B)`).
+//! restraint takes it to `F a^2 / (8 pi B)`, twice the clamped plate's
+//! `F a^2 / (16 pi B)` (it removes the fraction (1 - nu) / 2 of the gap
+//! between simply supported and clamped).
 use std::f64::consts::PI;
 
 /// `z / F` of the plate on a ring of radius `a` with a free overhang to `r`.

@@ -29,8 +29,8 @@ pub struct Collapse {
     pub local_lo: f64,
     pub local_hi: f64,
     /// Pooled fits over the lower and the upper half (in ln z) of the range.
-    pub lower: PowerLaw,
-    pub upper: PowerLaw,
+    pub lower: Option<PowerLaw>,
+    pub upper: Option<PowerLaw>,
     /// The pooled fit below the range, z = 0.02 .. lo (None: too few rows).
     pub below: Option<PowerLaw>,
     /// The spread between the two smallest and between the two largest radii.
@@ -41,13 +41,25 @@ pub struct Collapse {
     pub z_at_paper: Vec<(f64, Option<f64>)>,
 }
 
-/// The rows before the d-cone (or all, if the run did not reach it), as (z, F), z ascending.
+/// The rows before the d-cone, as (z, F), z ascending: before the `dcone`
+/// event, or, in a run without one, before the first row where bending
+/// exceeds stretching (a fold). The stretched regime's own changes of
+/// wrinkle pattern (bifurcations, jumps between stretched states) stay in.
 pub fn before_dcone(run: &QsRun) -> Vec<(f64, f64)> {
-    let end = run.state.events.iter().find(|e| e.kind == "dcone").map_or(usize::MAX, |e| e.step);
+    let rows = &run.state.rows;
+    let end = match run.state.events.iter().find(|e| e.kind == "dcone") {
+        Some(e) => e.step,
+        None => rows.iter().position(|r| r.bend > r.stretch).unwrap_or(usize::MAX),
+    };
     let mut p: Vec<(f64, f64)> = run.state.rows.iter().filter(|r| r.step < end && r.z > 0.0 && r.force > 0.0).map(|r| (r.z, r.force)).collect();
     p.sort_by(|a, b| a.0.total_cmp(&b.0));
     p.dedup_by(|a, b| a.0 == b.0);
     p
+}
+
+/// A number with `digits` decimals, or "-" (none, or not finite).
+pub fn num(v: Option<f64>, digits: usize) -> String {
+    v.filter(|x| x.is_finite()).map_or("-".into(), |x| format!("{x:.digits$}"))
 }
 
 pub fn make(out: &Path, runs: &[(f64, QsRun)]) -> anyhow::Result<(Figure, Collapse)> {
@@ -97,8 +109,8 @@ pub fn make(out: &Path, runs: &[(f64, QsRun)]) -> anyhow::Result<(Figure, Collap
     let all: Vec<(f64, f64)> = scaled.iter().flat_map(|(_, p)| p.iter().copied()).collect();
     let pooled = fit(&all, lo, hi).expect("each radius has points in range");
     let mid = (lo * hi).sqrt();
-    let lower = fit(&all, lo, mid).unwrap_or(pooled);
-    let upper = fit(&all, mid, hi).unwrap_or(pooled);
+    let lower = fit(&all, lo, mid);
+    let upper = fit(&all, mid, hi);
     let below = fit(&all, 0.02, lo).filter(|f| f.n >= 4);
     // the collapse's spread on 20 log-spaced z, over a subset of the radii
     let spreads = |which: &[usize]| -> Vec<f64> {
@@ -146,9 +158,11 @@ pub fn make(out: &Path, runs: &[(f64, QsRun)]) -> anyhow::Result<(Figure, Collap
             dc.map_or("".into(), |c| format!("{:.3}", c.1)),
         ]);
     }
-    let mut pooled_fits = vec![("all", pooled), ("all_lower_half", lower), ("all_upper_half", upper)];
-    if let Some(b) = below {
-        pooled_fits.push(("all_below_range", b));
+    let mut pooled_fits = vec![("all", pooled)];
+    for (name, f) in [("all_lower_half", lower), ("all_upper_half", upper), ("all_below_range", below)] {
+        if let Some(f) = f {
+            pooled_fits.push((name, f));
+        }
     }
     for (name, f) in &pooled_fits {
         fcsv.push(vec![name.to_string(), "".into(), format!("{:.6}", f.exponent), format!("{:.6}", f.exponent_err), format!("{:.6e}", f.prefactor), format!("{:.6}", f.lo), format!("{:.6}", f.hi), f.n.to_string(), "".into(), "".into()]);
@@ -159,21 +173,21 @@ pub fn make(out: &Path, runs: &[(f64, QsRun)]) -> anyhow::Result<(Figure, Collap
         format!("R_h = {rh}: b = {:.3} +- {:.3}{}", f.exponent, f.exponent_err, dc.map_or(", no d-cone before the run's end".into(), |c| format!(", d-cone at z_c = {:.3} sigma = {:.2} d", c.0, c.0 / d)))
     });
     let caption = format!(
-        "Displacement control, R = 4 R_h, R_h = {} (the ring at 0.05 d, {:.0} s in all). A fixed R / R_h keeps the overhang's share of the stiffness the same, so the collapse tests the scaling in R_h alone. Fit of F = a z^b over z = {lo} .. {hi:.2} sigma (from past the ring's seating to 0.9 of the shortest run before its d-cone): all radii b = {:.3} +- {:.3}; lower half {:.3}, upper half {:.3}; {}. The local exponent (between rows 2 % apart in z) runs from {:.2} to {:.2} over the range{}. Spread of the collapse (max - min) / mean: {:.1} % at most, {:.1} % on average; {:.1} % between the two smallest radii, {:.1} % between the two largest.",
+        "Displacement control, R = 4 R_h, R_h = {} (the ring at 0.05 d, {:.0} s in all). A fixed R / R_h keeps the overhang's share of the stiffness the same, so the collapse tests the scaling in R_h alone. Fit of F = a z^b over z = {lo} .. {hi:.2} sigma (from past the ring's seating to 0.9 of the shortest run before its d-cone): all radii b = {:.3} +- {:.3}; lower half {}, upper half {}; {}. The local exponent (between rows 2 % apart in z) runs from {} to {} over the range{}. Spread of the collapse (max - min) / mean: {:.1} % at most, {:.1} % on average; {} % between the two smallest radii, {} % between the two largest.",
         runs.iter().map(|(rh, _)| format!("{rh}")).collect::<Vec<_>>().join(", "),
         seconds,
         pooled.exponent,
         pooled.exponent_err,
-        lower.exponent,
-        upper.exponent,
+        num(lower.map(|f| f.exponent), 3),
+        num(upper.map(|f| f.exponent), 3),
         per.collect::<Vec<_>>().join("; "),
-        local_lo,
-        local_hi,
+        num(Some(local_lo), 2),
+        num(Some(local_hi), 2),
         below.map_or(String::new(), |b| format!("; below it, over z = 0.02 .. {lo} sigma, b = {:.3} +- {:.3}", b.exponent, b.exponent_err)),
         100.0 * spread_max,
         100.0 * spread_mean,
-        100.0 * spread_small,
-        100.0 * spread_large
+        num(Some(100.0 * spread_small), 1),
+        num(Some(100.0 * spread_large), 1)
     );
     let fig = Figure {
         name: "fig7b_collapse".into(),

@@ -4,7 +4,7 @@
 use super::collapse::before_dcone;
 use super::jobs::QsRun;
 use super::{write_csv, Figure};
-use crate::analysis::fit::{local_exponents, power_law, PowerLaw};
+use crate::analysis::fit::{local_exponents, power_law, thinned, PowerLaw};
 use crate::plot::{panels, Chart, Series};
 use crate::scene::spec::TWO_SIXTH;
 use std::path::Path;
@@ -39,7 +39,8 @@ pub fn make(out: &Path, run: &QsRun) -> anyhow::Result<(Figure, Option<PowerLaw>
             top.push(Series::markers(&e.kind, vec![(e.z, e.force)]));
         }
     }
-    let bottom = vec![Series::line("d ln F / d ln z before the first drop", local_exponents(&z, &f)), Series { baseline: true, ..Series::line("1.50 (paper)", vec![(z.first().copied().unwrap_or(lo), 1.5), (hi.max(lo), 1.5)]) }];
+    let (zt, ft): (Vec<f64>, Vec<f64>) = thinned(&p, 0.02).into_iter().unzip();
+    let bottom = vec![Series::line("d ln F / d ln z before the first drop (rows 2 % apart)", local_exponents(&zt, &ft)), Series { baseline: true, ..Series::line("1.50 (paper)", vec![(z.first().copied().unwrap_or(lo), 1.5), (hi.max(lo), 1.5)]) }];
     let s = &run.state.scene;
     let title = format!("the {}-degree cone: R = {}, R_h = {}", s.sheet.deficit_deg.unwrap_or(0.0), s.sheet.radius, s.hole.as_ref().map_or(0.0, |h| h.radius));
     let c1 = Chart { title: &title, x_label: "apex displacement z (sigma)", y_label: "F (epsilon/sigma)", log_x: true, log_y: true, legend_upper: true, x_twin: None };

@@ -34,9 +34,12 @@ pub fn make(out: &Path, run: &QsRun) -> anyhow::Result<(Vec<Figure>, Crossing)> 
         let r = rows.iter().find(|r| r.z == z).expect("a row");
         series.push(Series::markers("bending exceeds stretching", vec![(z, r.bend)]));
     }
-    if let Some(c) = &run.state.dcone {
-        let r = rows.iter().min_by(|a, b| (a.z - c.z).abs().total_cmp(&(b.z - c.z).abs())).expect("rows");
-        series.push(Series::markers("d-cone (end of the stretched branch)", vec![(c.z, r.stretch)]));
+    // where the stretched branch snaps (the d-cone event's own z is the
+    // branch's largest force under displacement control)
+    let snap_z = run.state.events.iter().find(|e| e.kind == "dcone").map(|e| e.details.get("snap_z").and_then(|v| v.as_f64()).unwrap_or(e.z));
+    if let Some(zs) = snap_z {
+        let r = rows.iter().min_by(|a, b| (a.z - zs).abs().total_cmp(&(b.z - zs).abs())).expect("rows");
+        series.push(Series::markers("d-cone (the stretched branch snaps)", vec![(zs, r.stretch)]));
     }
     let s = &run.state.scene;
     let title = format!("energies against z: R = {}, R_h = {}", s.sheet.radius, s.hole.as_ref().map_or(0.0, |h| h.radius));
@@ -53,11 +56,11 @@ pub fn make(out: &Path, run: &QsRun) -> anyhow::Result<(Vec<Figure>, Crossing)> 
         name: "energies_z".into(),
         title: "Energies against z (the paper's Fig. 10a)".into(),
         caption: format!(
-            "Displacement control (`{}`, {:.0} s), the forward rows. Bending first exceeds stretching at z = {}; the d-cone (end of the stretched branch) is at z_c = {}. At the run's end (z = {:.2} sigma = {:.2} d) bend / stretch = {:.2}, self-avoidance {:.3e} epsilon.",
+            "Displacement control (`{}`, {:.0} s), the forward rows. Bending first exceeds stretching at z = {}; the stretched branch snaps into the d-cone at z = {}. At the run's end (z = {:.2} sigma = {:.2} d) bend / stretch = {:.2}, self-avoidance {:.3e} epsilon.",
             run.name,
             run.seconds(),
             crossing.map_or("(never)".into(), |z| format!("{z:.3} sigma ({:.2} d)", z / d)),
-            run.state.dcone.as_ref().map_or("(not reached)".into(), |c| format!("{:.3} sigma ({:.2} d)", c.z, c.z / d)),
+            snap_z.map_or("(not reached)".into(), |z| format!("{z:.3} sigma ({:.2} d)", z / d)),
             last.z,
             last.z / d,
             cross.ratio_end,

@@ -77,14 +77,16 @@ pub fn make(out: &Path, force: &QsRun, disp: &QsRun, md: &[MdRun]) -> anyhow::Re
         name: "fig6_force_z".into(),
         title: "Fig. 6: force against tip displacement".into(),
         caption: format!(
-            "Scene R = {}, R_h = {} ({} vertices, the ring at 0.05 d). Force control (`{}`, {:.0} s): steps in F, the d-cone's jump dashed. Displacement control (`{}`, {:.0} s): steps in z, the d-cone's branch traced back to its end. {md_text}. Events, force control: {}. Displacement control: {}.",
+            "Scene R = {}, R_h = {} ({} vertices, the ring at 0.05 d). Force control (`{}`, {:.0} s): steps in F{}. Displacement control (`{}`, {:.0} s): steps in z{}. {md_text}. Events, force control: {}. Displacement control: {}.",
             s.sheet.radius,
             s.hole.as_ref().map_or(0.0, |h| h.radius),
             force.state.x.len() / 3,
             force.name,
             force.seconds(),
+            if force.state.dcone.is_some() { ", the d-cone's jump dashed" } else { " (no d-cone reached)" },
             disp.name,
             disp.seconds(),
+            if disp.state.events.iter().any(|e| e.kind == "dcone_end") { ", the d-cone's branch traced back to where it ends (dcone_end)" } else { "" },
             event_list(force),
             event_list(disp)
         ),

@@ -54,7 +54,7 @@ fn finished_md(dir: &Path, scene: &Scene) -> bool {
     let Ok(text) = std::fs::read_to_string(dir.join("checkpoint.json")) else { return false };
     let Ok(ck) = serde_json::from_str::<MdCheckpoint>(&text) else { return false };
     // the checkpoint holds the pull's scene (no tip load, no rotation pin)
-    ck.scene == crate::commands::md::pull_scene(scene.clone()) && dir.join("md.json").exists() && md_done(&ck)
+    ck.scene == crate::commands::md::pull_scene(scene.clone()) && ck.spec == scene.md && dir.join("md.json").exists() && md_done(&ck)
 }
 
 /// The pull reached its end (md.max_z or md.steps).
@@ -82,7 +82,8 @@ impl Jobs {
         }
     }
 
-    /// The scene file of run `name` (written once; a different scene there is an error).
+    /// The scene file of run `name` (rewritten each time; the run's checkpoint
+    /// is what guards against a run of another scene).
     fn scene_file(&self, name: &str, scene: &Scene) -> anyhow::Result<PathBuf> {
         let path = self.out.join("scenes").join(format!("{name}.toml"));
         let text = format!("# written by dcone figures for the run {name}\n{}", toml::to_string(scene).context("writing a scene as TOML")?);
@@ -111,7 +112,7 @@ impl Jobs {
     /// The quasi-static run `name` of `scene`, reused, resumed or run.
     pub fn quasi(&self, name: &str, scene: &Scene) -> anyhow::Result<QsRun> {
         for f in &self.from {
-            for dir in [f.join(name), f.clone()] {
+            for dir in [f.join(name), f.join("runs").join(name), f.clone()] {
                 if let Some(state) = finished_run(&dir, scene) {
                     self.say(&format!("{name}: reusing {}", dir.display()));
                     return Ok(QsRun { name: name.into(), dir, state });
@@ -149,7 +150,7 @@ impl Jobs {
     pub fn md(&self, name: &str, scene: &Scene) -> anyhow::Result<MdRun> {
         let mut found = None;
         for f in &self.from {
-            for dir in [f.join(name), f.clone()] {
+            for dir in [f.join(name), f.join("runs").join(name), f.clone()] {
                 if found.is_none() && finished_md(&dir, scene) {
                     self.say(&format!("{name}: reusing {}", dir.display()));
                     found = Some(dir);

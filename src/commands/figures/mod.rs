@@ -35,7 +35,7 @@ pub struct Figure {
 pub fn write_csv(path: &Path, rows: &[Vec<String>]) -> anyhow::Result<()> {
     let mut s = String::new();
     for r in rows {
-        let f: Vec<String> = r.iter().map(|v| if v.contains(',') || v.contains('"') { format!("\"{}\"", v.replace('"', "\"\"")) } else { v.clone() }).collect();
+        let f: Vec<String> = r.iter().map(|v| if v.contains(',') || v.contains('"') || v.contains('\n') { format!("\"{}\"", v.replace('"', "\"\"")) } else { v.clone() }).collect();
         s.push_str(&f.join(","));
         s.push('\n');
     }
@@ -49,7 +49,7 @@ pub fn run_models(a: FiguresArgs) -> anyhow::Result<()> {
     std::fs::create_dir_all(&out).with_context(|| format!("creating --out {}", out.display()))?;
     let set = scenes::Set::new(a.quick);
     let jobs = jobs::Jobs::new(&out, &a.from, Some(rayon::current_num_threads()), a.quiet)?;
-    let (fig, models) = models::make(&out, &jobs, &set.force, set.models_rh)?;
+    let (fig, models) = models::make(&out, &jobs, &scenes::quickstart(), set.models_rh)?;
     println!("dcone bench models: {} ({}): {}", out.join("models.png").display(), fig.files.join(", "), fig.caption);
     if let Some(k) = models.recommended {
         println!("  within 1e-3 and cheapest: {}", models.choices[k].what);
@@ -69,8 +69,7 @@ pub fn run(a: FiguresArgs) -> anyhow::Result<()> {
     let md = set.md.iter().map(|s| jobs.md(&format!("md_v{}", s.md.velocity), s)).collect::<anyhow::Result<Vec<_>>>()?;
     let holes = set.holes.iter().map(|(rh, s)| Ok((*rh, jobs.quasi(&format!("hole_{rh}"), s)?))).collect::<anyhow::Result<Vec<_>>>()?;
     let cone = jobs.quasi("cone", &set.cone)?;
-    let models_base = set.force.clone();
-    let (models_fig, models) = models::make(&out, &jobs, &models_base, set.models_rh)?;
+    let (models_fig, models) = models::make(&out, &jobs, &scenes::quickstart(), set.models_rh)?;
     let mut figures = vec![fig6::make(&out, &force, &disp, &md)?];
     let (f7b, collapse) = collapse::make(&out, &holes)?;
     figures.push(f7b);

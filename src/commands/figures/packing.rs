@@ -29,6 +29,8 @@ pub struct PackingFit {
     pub rows: usize,
     /// stretch / bend at the first row past the d-cone.
     pub stretch_share: f64,
+    /// The cosine between the model's two terms over the rows (1: proportional).
+    pub collinearity: f64,
 }
 
 pub fn make(out: &Path, run: &QsRun) -> anyhow::Result<(Figure, PackingFit)> {
@@ -48,7 +50,8 @@ pub fn make(out: &Path, run: &QsRun) -> anyhow::Result<(Figure, PackingFit)> {
     // the d-cone law through the origin: F = c z, B = c R_h^2 / log(R / r_c),
     // over z / R_h < 1/4, or (a small sheet, whose d-cone comes later) over
     // the first 0.25 R_h past the d-cone
-    let z_end = (0.25 * rh).max(z.first().copied().unwrap_or(0.0) + 0.25 * rh);
+    let z0 = z.first().copied().unwrap_or(0.0);
+    let z_end = if z0 < 0.25 * rh { 0.25 * rh } else { z0 + 0.25 * rh };
     let early: Vec<_> = past.iter().filter(|r| r.z <= z_end).collect();
     let b_dcone_law = (early.len() >= 2).then(|| {
         let c = early.iter().map(|r| r.force * r.z).sum::<f64>() / early.iter().map(|r| r.z * r.z).sum::<f64>();
@@ -86,7 +89,7 @@ pub fn make(out: &Path, run: &QsRun) -> anyhow::Result<(Figure, PackingFit)> {
         ]);
     }
     write_csv(&out.join("fig7a_packing.csv"), &csv)?;
-    let fit = PackingFit { model, fitted, fitted_b, b_dcone_law, z_first, z_last, satellite, rows: past.len(), stretch_share: past.first().map_or(f64::NAN, |r| r.stretch / r.bend) };
+    let fit = PackingFit { model, fitted, fitted_b, b_dcone_law, z_first, z_last, satellite, rows: past.len(), stretch_share: past.first().map_or(f64::NAN, |r| r.stretch / r.bend), collinearity: model.collinearity(&z) };
     let caption = format!(
         "`{}` (displacement control, {:.0} s) from the d-cone on (z = {:.2} .. {:.2} sigma = {:.2} .. {:.2} d, {} rows). Model (Eqs. e1-e7): U = B [alpha U_core + U_spiral], r_c = 7 d, t = sqrt(8 J / k) = {:.3} sigma, R = {}, R_h = {rh}; it diverges at z_c = R_h sqrt(r_c / t - 1) = {:.1} sigma = {:.1} d. {} {} {}",
         run.name,

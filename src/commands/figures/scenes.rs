@@ -18,6 +18,11 @@ fn parse(text: &str) -> Scene {
     Scene::from_toml(text).unwrap_or_else(|e| panic!("a compiled-in problem file is valid: {e}"))
 }
 
+/// The quickstart scene as compiled in (R = 20, R_h = 5, its force schedule).
+pub fn quickstart() -> Scene {
+    parse(QUICKSTART)
+}
+
 /// The ring vertex count at the paper's spacing 0.05 d, rounded to a
 /// multiple of 6 (the lattice's six-fold symmetry stays exact).
 pub fn ring_count(rh: f64, spacing: f64) -> usize {

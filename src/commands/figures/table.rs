@@ -1,7 +1,7 @@
 //! The table: each number the paper reports, dcone's value, its
 //! uncertainty, the scene and its size, and where they differ the reason
 //! found, each backed by runs that change only that.
-use super::collapse::Collapse;
+use super::collapse::{num, Collapse};
 use super::energies::Crossing;
 use super::jobs::{MdRun, QsRun};
 use super::models::Models;
@@ -52,14 +52,21 @@ pub fn rows(i: &Inputs) -> Vec<Row> {
         "exponent b of F ~ z^b before the d-cone",
         "1.33 +- 0.02",
         format!("{:.3} (all radii, z = {} .. {:.2} sigma)", c.pooled.exponent, c.lo, c.hi),
-        format!("+- {:.3} (fit); lower half {:.3}, upper half {:.3}", c.pooled.exponent_err, c.lower.exponent, c.upper.exponent),
+        format!("+- {:.3} (fit); lower half {}, upper half {}", c.pooled.exponent_err, num(c.lower.map(|f| f.exponent), 3), num(c.upper.map(|f| f.exponent), 3)),
         format!("displacement control, R = 4 R_h, R_h = {radii}"),
         format!(
-            "Fit range: no single power law holds. The local exponent d ln F / d ln z runs from {:.2} to {:.2} across the range (Fig. 7b, lower panel), between the plate (F ~ z, checked in tests/plate.rs) and the stretched membrane (F ~ z^3); the same runs fitted over the lower and upper halves of the range give {:.3} and {:.3}{}. The local exponent is 1.33 at z = {} (Fig. 7b, lower panel). The paper does not state its range.",
-            c.local_lo,
-            c.local_hi,
-            c.lower.exponent,
-            c.upper.exponent,
+            "Fit range: {}. The local exponent d ln F / d ln z runs from {} to {} across the range (Fig. 7b, lower panel){}; the same runs fitted over the lower and upper halves of the range give {} and {}{}. The local exponent is 1.33 at z = {} (Fig. 7b, lower panel). The paper does not state its range.",
+            // the halves differ by more than three of their combined errors: not one power law
+            match (c.lower, c.upper) {
+                (Some(l), Some(u)) if (l.exponent - u.exponent).abs() > 3.0 * l.exponent_err.hypot(u.exponent_err) => "no single power law holds (the two halves' exponents differ by more than three errors)",
+                (Some(_), Some(_)) => "the two halves of the range agree within three errors",
+                _ => "too few rows to compare the halves of the range",
+            },
+            num(Some(c.local_lo), 2),
+            num(Some(c.local_hi), 2),
+            if c.local_lo >= 1.0 && c.local_hi <= 3.0 { ", between the plate (F ~ z, checked in tests/plate.rs) and the stretched membrane (F ~ z^3)" } else { "" },
+            num(c.lower.map(|f| f.exponent), 3),
+            num(c.upper.map(|f| f.exponent), 3),
             c.below.map_or(String::new(), |b| format!(", and below it (z = 0.02 .. {} sigma, where the ring's seating and the plate's linear response mix) {:.3} +- {:.3}", c.lo, b.exponent, b.exponent_err)),
             c.z_at_paper.iter().map(|(rh, z)| format!("{} (R_h = {rh})", z.map_or("-".into(), |z| format!("{z:.3} sigma = {:.3} d", z / d)))).collect::<Vec<_>>().join(", ")
         ),
@@ -70,12 +77,16 @@ pub fn rows(i: &Inputs) -> Vec<Row> {
         format!("spread (max - min) / mean {:.1} % at most, {:.1} % on average", 100.0 * c.spread_max, 100.0 * c.spread_mean),
         format!("on 20 points of z = {} .. {:.2} sigma", c.lo, c.hi),
         format!("R = 4 R_h, R_h = {radii}"),
-        format!(
-            "The spread is {:.1} % between the two smallest radii and {:.1} % between the two largest: {}. R_h / d and R_h / t change with R_h while d and t do not scale (the plate test's lattice correction is O(d / R_h): 19 % at R_h = 4, 10 % at R_h = 8).",
-            100.0 * c.spread_small,
-            100.0 * c.spread_large,
-            if c.spread_large < c.spread_small { "the collapse improves as the sheet grows, as a lattice correction would" } else { "it does not shrink with the sheet, so it is not only the lattice" }
-        ),
+        if c.spread_small.is_finite() && c.spread_large.is_finite() {
+            format!(
+                "The spread is {:.1} % between the two smallest radii and {:.1} % between the two largest: {}. R_h / d and R_h / t change with R_h while d and t do not scale (tests/plate.rs measures the lattice's correction to the plate as O(d / R_h): 19 % at R_h = 4, 10 % at R_h = 8).",
+                100.0 * c.spread_small,
+                100.0 * c.spread_large,
+                if c.spread_large < c.spread_small { "the collapse improves as the sheet grows, as a lattice correction would" } else { "it does not shrink with the sheet, so it is not only the lattice" }
+            )
+        } else {
+            "Fewer than four radii: no comparison of the small and the large ones.".into()
+        },
     ));
     // the d-cone's position
     let zc = |r: &QsRun| r.state.dcone.as_ref().map(|x| x.z);
@@ -97,19 +108,24 @@ pub fn rows(i: &Inputs) -> Vec<Row> {
         format!("the bracket: {}", i.disp.state.dcone.as_ref().map_or("-".into(), |x| format!("z in {:.4} .. {:.4} sigma", x.z_lo, x.z_hi))),
         sheet(i.disp),
         format!(
-            "Sheet size. At R = 4 R_h, z_c is {trend} (Fig. 7b's runs change only R_h); at R_h = {}, {overhang} (the models runs change only R). The paper's sheet (R_h = 25, R / R_h = 11.6) is larger on both counts; dcone's R = 100, R_h = 25 run (README, Scale) has it at 2.77 d. MD at finite temperature and speed leaves the stretched branch inside the hysteresis window, earlier or later.",
+            "Sheet size. At R = 4 R_h, z_c is {trend} (Fig. 7b's runs change only R_h); at R_h = {}, {overhang} (the models runs change only R). The paper's sheet (R_h = 25, R / R_h = 11.6) is larger on both counts; dcone's R = 100, R_h = 25 run (README, Where the time goes; measured at commit d028f23) has it at 2.77 d. MD at finite temperature and speed leaves the stretched branch inside the hysteresis window, earlier or later.",
             i.models.rh
         ),
     ));
     // the force's discontinuity at the d-cone
-    let drop = i.disp.state.events.iter().find(|e| e.kind == "dcone").and_then(|e| e.details.get("force_after").and_then(|v| v.as_f64()).map(|a| (e.force, a)));
+    // the snap: from the last stable state (snap_force; the event's own force
+    // is the branch's largest) to the state it lands in
+    let drop = i.disp.state.events.iter().find(|e| e.kind == "dcone").and_then(|e| {
+        let g = |k: &str| e.details.get(k).and_then(|v| v.as_f64());
+        Some((g("snap_force").unwrap_or(e.force), g("force_after")?, g("snap_z").unwrap_or(e.z)))
+    });
     out.push(row(
         "force at the d-cone",
         "a small drop / discontinuity",
-        drop.map_or("no d-cone".into(), |(b, a)| format!("F drops from {b:.1} to {a:.1} ({:.0} %) under displacement control", 100.0 * (1.0 - a / b))),
+        drop.map_or("no d-cone".into(), |(b, a, z)| format!("F drops from {b:.1} to {a:.1} ({:.0} %) at z = {:.2} d under displacement control", 100.0 * (1.0 - a / b), z / d)),
         "the bracket of z_c (above)".into(),
         sheet(i.disp),
-        "A first-order transition: the stretched branch ends and the sheet snaps onto the coexisting d-cone branch, and the drop is the gap between the two branches at z_c. Where a pull leaves the stretched branch earlier (finite temperature and speed), the gap is smaller; the MD row below gives this sheet's MD drop. The paper's smaller drop is not explained by a run here.".into(),
+        "A first-order transition: the stretched branch ends and the sheet snaps onto the coexisting d-cone branch, and the drop is the gap between the two branches where it snaps. The MD row below says where this sheet's MD pull drops. The paper's drop is not explained by a run here.".into(),
     ));
     let b_sheet = 3f64.sqrt() / 2.0 * i.disp.state.scene.bend.as_ref().map_or(2850.0, |b| b.j);
     out.push(row(
@@ -119,17 +135,29 @@ pub fn rows(i: &Inputs) -> Vec<Row> {
         format!("the sheet's B = (sqrt 3 / 2) J = {b_sheet:.4e}"),
         sheet(i.disp),
         i.packing.b_dcone_law.map_or(String::new(), |b| {
-            format!("The law's B is {:.3e} times the sheet's: on this sheet the fold branch carries far more force than the d-cone law gives with the sheet's B (the law has no offset, and right after the snap the stretching energy is still {:.2} of the bending). Not explained by a run that changes one thing yet.", b / b_sheet, i.packing.stretch_share)
+            let r = b / b_sheet;
+            let how = if r > 2.0 { "more" } else if r < 0.5 { "less" } else { "about the" };
+            format!("The law's B is {r:.3e} times the sheet's: on this sheet the fold branch carries {how} force than the d-cone law gives with the sheet's B (the law has no offset; right after the snap the stretching energy is {:.2} of the bending). Not explained by a run that changes one thing yet.", i.packing.stretch_share)
         }),
     ));
     let [be, st, sa] = i.crossing.end;
     out.push(row(
         "moderate packing: energies",
         "bending exceeds stretching and self-avoidance by an order of magnitude (5 d < z < 175 d)",
-        format!("at z = {:.2} d: bend / stretch = {:.2}, bend / self-avoidance = {:.1e}; bending first exceeds stretching at {}", i.crossing.z_end / d, be / st, be / sa.max(1e-300), i.crossing.z.map_or("(never)".into(), |z| format!("{:.2} d", z / d))),
+        format!(
+            "at z = {:.2} d: bend / stretch = {:.2}, bend / self-avoidance = {}; bending first exceeds stretching at {}",
+            i.crossing.z_end / d,
+            be / st,
+            if sa > 0.0 { format!("{:.1e}", be / sa) } else { "(no self-contact)".into() },
+            i.crossing.z.map_or("(never)".into(), |z| format!("{:.2} d", z / d))
+        ),
         "-".into(),
         sheet(i.disp),
-        format!("The run reaches only z = {:.1} d of the paper's 175 d: the order of magnitude needs deeper packing (a longer run).", i.crossing.z_end / d),
+        if be / st >= 10.0 && (sa == 0.0 || be / sa >= 10.0) {
+            format!("Agrees at z = {:.1} d.", i.crossing.z_end / d)
+        } else {
+            format!("Not yet an order of magnitude at z = {:.1} d, the run's end; the paper's window runs to 175 d (a longer run).", i.crossing.z_end / d)
+        },
     ));
     let paper_model = Packing { r: 290.7, r_h: 25.0, r_c: 7.0 * d, t: 0.2 };
     out.push(row(
@@ -147,9 +175,12 @@ pub fn rows(i: &Inputs) -> Vec<Row> {
         format!("{} rows, z = {:.2} .. {:.2} d", i.packing.rows, i.packing.z_first / d, i.packing.z_last / d),
         sheet(i.disp),
         format!(
-            "Fit range: dcone's rows cover z = {:.2} .. {:.2} d of the paper's 5 d .. 175 d window; the model's two terms change little there, so B and alpha are not determined separately (free fit), while B with alpha fixed is {}.",
+            "Fit range: dcone's rows cover z = {:.2} .. {:.2} d of the paper's 5 d .. 175 d window. There the model's two terms are {} (the cosine of their angle over the rows is {}), {}; B with alpha fixed is {}.",
             i.packing.z_first / d,
             i.packing.z_last / d,
+            if i.packing.collinearity > 0.999 { "nearly proportional" } else { "distinct" },
+            num(Some(i.packing.collinearity), 6),
+            if i.packing.collinearity > 0.999 { "so a free fit cannot tell B from alpha" } else { "so the free fit determines both" },
             i.packing.fitted_b.map_or("-".into(), |b| format!("{:.2} times the sheet's B", b / b_sheet))
         ),
     ));
@@ -159,7 +190,7 @@ pub fn rows(i: &Inputs) -> Vec<Row> {
         i.packing.satellite.map_or(format!("not reached (the run ends at {:.1} d)", i.packing.z_last / d), |p| format!("at z = {:.1} d, F = {:.1}", p.0 / d, p.1)),
         "-".into(),
         sheet(i.disp),
-        "Run length: z = 175 d needs the paper's sheet pulled far into the hole (the scale issue).".into(),
+        if i.packing.satellite.is_some() { "Reached; compare the z and the drop.".into() } else { "Run length: z = 175 d needs the paper's sheet pulled far into the hole (the scale issue).".into() },
     ));
     out.push(row(
         "cone: exponent of F ~ z^b before its satellite d-cone",
