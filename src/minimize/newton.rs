@@ -179,13 +179,24 @@ pub struct Newton {
     /// consecutive full steps at the current shift
     full_steps: usize,
     stall: StallWatch,
+    /// The factor holds an unshifted (definite) Hessian of this minimization
+    /// whose last step was full and, if it was a chord step, contracted the
+    /// force by [`CHORD_CONTRACTION`]: the next step may reuse it.
+    reuse: bool,
+    /// Chord steps taken (the reused factorizations).
+    pub chords: usize,
 }
 
 impl Default for Newton {
     fn default() -> Self {
-        Newton { mu: 0.0, max_displacement: 0.5, cholesky: Cholesky::default(), failures: 0, full_steps: 0, stall: StallWatch::default() }
+        Newton { mu: 0.0, max_displacement: 0.5, cholesky: Cholesky::default(), failures: 0, full_steps: 0, stall: StallWatch::default(), reuse: false, chords: 0 }
     }
 }
+
+/// A chord step (on the factor of an earlier iterate) must cut the largest
+/// force by at least this factor for the next step to reuse the factor again;
+/// Newton's own steps near convergence cut it by far more.
+pub const CHORD_CONTRACTION: f64 = 0.25;
 
 impl Minimizer for Newton {
     fn name(&self) -> &'static str {
@@ -207,10 +218,15 @@ impl Minimizer for Newton {
         }
         // the first step may be a chord step on a handed-over factor of a
         // nearby state's Hessian (the continuation's last second-order check),
-        // when it is an unshifted definite factor for this problem's coordinates
-        let mut chord = s.iteration == 0
-            && self.cholesky.factored_shift() == Some(0.0)
-            && self.cholesky.tag.is_some_and(|(_, free)| free == crate::sparse_cholesky::free_fingerprint(&p.free));
+        // when it is an unshifted definite factor for this problem's coordinates;
+        // a later one on this minimization's own last factor, while chord
+        // steps keep contracting the force (a Shamanskii-type Newton: the
+        // convergence test is the same, only the factorizations are fewer)
+        let handed = s.iteration == 0 && self.cholesky.tag.is_some_and(|(_, free)| free == crate::sparse_cholesky::free_fingerprint(&p.free));
+        let own = s.iteration > 0 && self.reuse;
+        let mut chord = (handed || own) && self.cholesky.factored_shift() == Some(0.0);
+        self.reuse = false;
+        let force_before = max_force(&s.g);
         self.cholesky.tag = None;
         let mut d: Vec<f64> = s.g.iter().map(|v| -v).collect();
         if chord {
@@ -254,6 +270,12 @@ impl Minimizer for Newton {
         if let Some(alpha) = backtrack(p, s, d, self.max_displacement, negative) {
             if trace {
                 eprintln!("newton: mu {mu:.3e} (mu_min {mu_min:.1e}) |d| {dlen:.3e} alpha {alpha} negative {negative}");
+            }
+            // the factor may serve the next step: an unshifted one whose step
+            // was full, and, for a chord step, one that contracted the force
+            self.reuse = mu == 0.0 && alpha >= 1.0 && (!chord || max_force(&s.g) <= CHORD_CONTRACTION * force_before);
+            if chord {
+                self.chords += 1;
             }
             // two full steps in a row: try a smaller shift next time
             // (each failed try costs a factorization)
