@@ -183,13 +183,11 @@ pub struct Newton {
     /// whose last step was full and, if it was a chord step, contracted the
     /// force by [`CHORD_CONTRACTION`]: the next step may reuse it.
     reuse: bool,
-    /// Chord steps taken (the reused factorizations).
-    pub chords: usize,
 }
 
 impl Default for Newton {
     fn default() -> Self {
-        Newton { mu: 0.0, max_displacement: 0.5, cholesky: Cholesky::default(), failures: 0, full_steps: 0, stall: StallWatch::default(), reuse: false, chords: 0 }
+        Newton { mu: 0.0, max_displacement: 0.5, cholesky: Cholesky::default(), failures: 0, full_steps: 0, stall: StallWatch::default(), reuse: false }
     }
 }
 
@@ -274,9 +272,6 @@ impl Minimizer for Newton {
             // the factor may serve the next step: an unshifted one whose step
             // was full, and, for a chord step, one that contracted the force
             self.reuse = mu == 0.0 && alpha >= 1.0 && (!chord || max_force(&s.g) <= CHORD_CONTRACTION * force_before);
-            if chord {
-                self.chords += 1;
-            }
             // two full steps in a row: try a smaller shift next time
             // (each failed try costs a factorization)
             self.full_steps = if alpha >= 1.0 { self.full_steps + 1 } else { 0 };

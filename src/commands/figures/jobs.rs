@@ -109,15 +109,17 @@ impl Jobs {
         }
     }
 
+    /// Where under `--from` a run named `name` may be, in the order looked at:
+    /// `DIR/NAME`, `DIR/runs/NAME` (a figures output), `DIR` itself.
+    fn from_candidates<'a>(&'a self, name: &'a str) -> impl Iterator<Item = PathBuf> + 'a {
+        self.from.iter().flat_map(move |f| [f.join(name), f.join("runs").join(name), f.clone()])
+    }
+
     /// The quasi-static run `name` of `scene`, reused, resumed or run.
     pub fn quasi(&self, name: &str, scene: &Scene) -> anyhow::Result<QsRun> {
-        for f in &self.from {
-            for dir in [f.join(name), f.join("runs").join(name), f.clone()] {
-                if let Some(state) = finished_run(&dir, scene) {
-                    self.say(&format!("{name}: reusing {}", dir.display()));
-                    return Ok(QsRun { name: name.into(), dir, state });
-                }
-            }
+        if let Some((dir, state)) = self.from_candidates(name).find_map(|dir| finished_run(&dir, scene).map(|s| (dir, s))) {
+            self.say(&format!("{name}: reusing {}", dir.display()));
+            return Ok(QsRun { name: name.into(), dir, state });
         }
         let dir = self.out.join("runs").join(name);
         let ck = dir.join("checkpoint.json");
@@ -148,17 +150,11 @@ impl Jobs {
 
     /// The MD pull `name` of `scene` (its [md] as given), reused, resumed or run.
     pub fn md(&self, name: &str, scene: &Scene) -> anyhow::Result<MdRun> {
-        let mut found = None;
-        for f in &self.from {
-            for dir in [f.join(name), f.join("runs").join(name), f.clone()] {
-                if found.is_none() && finished_md(&dir, scene) {
-                    self.say(&format!("{name}: reusing {}", dir.display()));
-                    found = Some(dir);
-                }
+        let dir = match self.from_candidates(name).find(|dir| finished_md(dir, scene)) {
+            Some(d) => {
+                self.say(&format!("{name}: reusing {}", d.display()));
+                d
             }
-        }
-        let dir = match found {
-            Some(d) => d,
             None => {
                 let dir = self.out.join("runs").join(name);
                 if !finished_md(&dir, scene) {
