@@ -11,5 +11,7 @@ fn main() {
 // NOTE: the evaluation loops allocate large scratch vectors on every call;
 // mimalloc keeps freed pages for reuse where the system allocator returns
 // them to the kernel and faults them in again each time.
+// (`--features system-alloc` leaves it out, for heap profilers such as heaptrack)
+#[cfg(not(feature = "system-alloc"))]
 #[global_allocator]
 static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;

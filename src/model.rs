@@ -1,6 +1,6 @@
 //! The objective: the sheet's energy terms, its fixed vertices and the load.
 use crate::energy::load::Load;
-use crate::energy::{Block, Term, TermKind};
+use crate::energy::{Term, TermKind};
 use crate::error::{Error, Result};
 use crate::mesh::Mesh;
 use faer::sparse::SparseColMat;
@@ -259,19 +259,20 @@ impl Model {
 
     /// The assembled sparse Hessian (full, symmetric).
     pub fn hessian(&self, x: &[f64]) -> SparseColMat<usize, f64> {
-        self.assemble_hessian(x, &mut Vec::new(), None)
+        self.assemble_hessian(x, None)
     }
 
-    /// The assembled sparse Hessian from the terms' blocks, emitted into
-    /// `blocks` (a buffer kept by the caller); coordinates with
-    /// `free[k] == false` get an identity row and column.
-    pub fn assemble_hessian(&self, x: &[f64], blocks: &mut Vec<Block>, free: Option<&[bool]>) -> SparseColMat<usize, f64> {
+    /// The assembled sparse Hessian, the terms' blocks scattered into it as
+    /// they are emitted (this thread's plan of the last assembly,
+    /// [`crate::energy::hessian`]); coordinates with `free[k] == false` get
+    /// an identity row and column.
+    pub fn assemble_hessian(&self, x: &[f64], free: Option<&[bool]>) -> SparseColMat<usize, f64> {
         crate::profile::timed(crate::profile::Phase::Assembly, || {
-            blocks.clear();
-            for t in &self.terms {
-                t.hessian_blocks(x, blocks);
-            }
-            crate::energy::hessian::assemble_cached(self.n_vertices(), blocks, free)
+            crate::energy::hessian::assemble_cached(self.n_vertices(), free, &|sink| {
+                for t in &self.terms {
+                    t.hessian_blocks(x, sink);
+                }
+            })
         })
     }
 

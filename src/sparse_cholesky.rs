@@ -1,24 +1,29 @@
 //! Sparse Cholesky of a shifted Hessian, `H + s I`, on faer's supernodal
 //! factorization: the symbolic analysis (fill-reducing ordering, elimination
-//! tree) is done once per sparsity pattern, and the numeric factor, its
-//! workspace and the shifted values live in buffers kept between calls (fresh
-//! allocations of that size cost as much in page faults as the work).
+//! tree) is done once per sparsity pattern, and the numeric factor and its
+//! workspace live in buffers kept between calls (fresh allocations of that
+//! size cost as much in page faults as the work). The shift is added to the
+//! Hessian's own diagonal for the factorization and the diagonal restored
+//! after it, bit for bit, rather than copied with the values (224 MB at R = 290.7).
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::cholesky::ldlt::factor::LdltRegularization;
 use faer::linalg::cholesky::llt::factor::LltRegularization;
 use crate::ordering::{permutation, vertex_order};
 use faer::perm::PermRef;
 use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, LdltRef, LltRef, SymbolicCholesky, SymmetricOrdering};
-use faer::sparse::{SparseColMat, SparseColMatRef};
+use faer::sparse::SparseColMat;
 use faer::{Conj, Par, Side};
 
 #[derive(Default)]
 pub struct Cholesky {
-    pattern: (Vec<usize>, Vec<usize>),
+    /// The analysed sparsity pattern: its size and a fingerprint of its
+    /// columns and rows (a copy would cost as much memory as the Hessian's
+    /// indices, 224 MB at R = 290.7; two patterns of one size that differ
+    /// in one index never share the fingerprint).
+    pattern: (usize, usize, u64),
     symbolic: Option<SymbolicCholesky<usize>>,
     /// positions of the diagonal entries in the matrix values
     diagonal: Vec<usize>,
-    shifted: Vec<f64>,
     factor: Vec<f64>,
     work: Option<MemBuffer>,
     work_size: usize,
@@ -61,21 +66,22 @@ impl Cholesky {
     /// Factorizes `h + shift I` (lower triangle read); `x` (the vertex
     /// positions) drives the nested-dissection ordering when the sparsity
     /// pattern is new. False if it is not numerically positive definite.
-    pub fn factor(&mut self, h: &SparseColMat<usize, f64>, shift: f64, x: &[f64]) -> bool {
+    pub fn factor(&mut self, h: &mut SparseColMat<usize, f64>, shift: f64, x: &[f64]) -> bool {
         self.factor_as(h, shift, x, false)
     }
 
     /// Factorizes `h + shift I` as `L D L^T` without pivoting: an indefinite
     /// matrix factorizes too, unless a pivot vanishes (false). Without
     /// pivoting it may be inaccurate: check a solve's residual before trusting it.
-    pub fn factor_ldlt(&mut self, h: &SparseColMat<usize, f64>, shift: f64, x: &[f64]) -> bool {
+    pub fn factor_ldlt(&mut self, h: &mut SparseColMat<usize, f64>, shift: f64, x: &[f64]) -> bool {
         self.factor_as(h, shift, x, true)
     }
 
-    fn factor_as(&mut self, h: &SparseColMat<usize, f64>, shift: f64, x: &[f64], ldlt: bool) -> bool {
+    fn factor_as(&mut self, h: &mut SparseColMat<usize, f64>, shift: f64, x: &[f64], ldlt: bool) -> bool {
         let s = h.symbolic();
         self.tag = None;
-        if self.symbolic.is_none() || self.pattern.0 != s.col_ptr() || self.pattern.1 != s.row_idx() {
+        let pattern = (s.ncols(), s.row_idx().len(), fnv(s.col_ptr().iter().chain(s.row_idx()).map(|&i| i as u64)));
+        if self.symbolic.is_none() || self.pattern != pattern {
             let _t = crate::profile::Timer::start(crate::profile::Phase::Symbolic);
             let order = self.preset.take().filter(|o| 3 * o.len() == h.ncols()).unwrap_or_else(|| vertex_order(s, x));
             let (fwd, inv) = permutation(&order);
@@ -85,7 +91,7 @@ impl Cholesky {
                 return false;
             };
             self.order = order;
-            self.pattern = (s.col_ptr().to_vec(), s.row_idx().to_vec());
+            self.pattern = pattern;
             self.diagonal = (0..h.ncols())
                 .filter_map(|c| (s.col_ptr()[c]..s.col_ptr()[c + 1]).find(|&k| s.row_idx()[k] == c))
                 .collect();
@@ -93,11 +99,6 @@ impl Cholesky {
             self.symbolic = Some(sym);
         }
         let sym = self.symbolic.as_ref().expect("symbolic");
-        self.shifted.clear();
-        self.shifted.extend_from_slice(h.val());
-        for &k in &self.diagonal {
-            self.shifted[k] += shift;
-        }
         let req = sym
             .factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default())
             .or(sym.factorize_numeric_ldlt_scratch::<f64>(Par::Seq, Default::default()))
@@ -106,7 +107,13 @@ impl Cholesky {
             self.work = Some(MemBuffer::new(req));
             self.work_size = req_bytes(req);
         }
-        let a = SparseColMatRef::new(s, &self.shifted);
+        // the shift on the Hessian's own diagonal, restored below
+        let saved: Vec<f64> = if shift != 0.0 { self.diagonal.iter().map(|&k| h.val()[k]).collect() } else { Vec::new() };
+        if shift != 0.0 {
+            let val = h.val_mut();
+            self.diagonal.iter().for_each(|&k| val[k] += shift);
+        }
+        let a = h.as_ref();
         let stack = MemStack::new(self.work.as_mut().expect("work"));
         let _t = crate::profile::Timer::start(crate::profile::Phase::Numeric);
         self.ldlt = ldlt;
@@ -116,6 +123,11 @@ impl Cholesky {
         } else {
             sym.factorize_numeric_llt(&mut self.factor, a, Side::Lower, LltRegularization::default(), Par::Seq, stack, Default::default()).is_ok()
         };
+        drop(_t);
+        if shift != 0.0 {
+            let val = h.val_mut();
+            self.diagonal.iter().zip(&saved).for_each(|(&k, &v)| val[k] = v);
+        }
         if self.ok {
             self.shift = shift;
         }

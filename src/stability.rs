@@ -175,7 +175,7 @@ pub fn analyze_reusing(p: &Problem, x: &[f64], all: bool, chol: Cholesky) -> Res
     if !p.free.iter().any(|&f| f) {
         return Err("no free coordinates".into());
     }
-    let h = p.hessian(x);
+    let mut h = p.hessian(x);
     if h.val().iter().any(|v| !v.is_finite()) {
         return Err(format!("the Hessian is not finite: {}", p.model.describe_non_finite(x)));
     }
@@ -193,9 +193,9 @@ pub fn analyze_reusing(p: &Problem, x: &[f64], all: bool, chol: Cholesky) -> Res
         v.iter_mut().zip(&r).for_each(|(vi, ri)| *vi -= c * ri);
     };
     p.count_factorization();
-    if !chol.factor(&h, 0.0, x) {
+    if !chol.factor(&mut h, 0.0, x) {
         p.count_factorization();
-        if chol.factor_ldlt(&h, 0.0, x) && solves_accurately(&h, &mut chol) {
+        if chol.factor_ldlt(&mut h, 0.0, x) && solves_accurately(&h, &mut chol) {
             // the indefinite inverse: the negative eigenvalue nearest zero,
             // trusted when converged, confirmed by its Rayleigh quotient and
             // beyond the saddle tolerance (else the shifted factorization
@@ -227,7 +227,7 @@ pub fn analyze_reusing(p: &Problem, x: &[f64], all: bool, chol: Cholesky) -> Res
         let mut shift = 1e-6 * diag.max(1e-300);
         for tries in 0.. {
             p.count_factorization();
-            if chol.factor(&h, shift, x) {
+            if chol.factor(&mut h, shift, x) {
                 break;
             }
             shift *= 4.0;

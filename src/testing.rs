@@ -54,7 +54,7 @@ pub fn check_term(term: &dyn Term, x: &[f64], seed: u64, h: f64) -> FdReport {
     let scale_h = norm(&hv).max(norm(&dg)) + 1e-9 * (1.0 + norm(&g0));
     let mut trip = Vec::new();
     term.hessian_blocks(x, &mut trip);
-    let hmat = crate::energy::hessian::assemble(n / 3, &mut trip, None);
+    let hmat = crate::energy::hessian::assemble(n / 3, &trip, None);
     let hv2 = sparse_matvec(&hmat, &v);
     let err2: Vec<f64> = hv.iter().zip(&hv2).map(|(a, b)| a - b).collect();
     FdReport {

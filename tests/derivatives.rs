@@ -51,7 +51,7 @@ impl Term for Whole<'_> {
         self.0.hvp(x, v, &mut own);
         out.iter_mut().zip(&own).for_each(|(a, b)| *a += b);
     }
-    fn hessian_blocks(&self, x: &[f64], out: &mut Vec<dcone::energy::Block>) {
+    fn hessian_blocks(&self, x: &[f64], out: &mut dyn dcone::energy::BlockSink) {
         for t in &self.0.terms {
             t.hessian_blocks(x, out);
         }

@@ -91,13 +91,13 @@ pub fn run_eval(a: BenchEvalArgs) -> anyhow::Result<()> {
     let assembly_ms = time_ms(a.repeat, || {
         std::hint::black_box(p.hessian(&x));
     });
-    let h = p.hessian(&x);
+    let mut h = p.hessian(&x);
     let mut chol = crate::sparse_cholesky::Cholesky::default();
     // the shift Newton would use here (0 where the Hessian is definite)
     let mu_min = 1e-12 * crate::minimize::newton::diagonal_scale(&h);
-    let shift = crate::minimize::newton::factor_shifted(&p, &mut chol, &h, 0.0, mu_min, &x).ok_or_else(|| anyhow::anyhow!("no shift made the Hessian factorizable"))?;
+    let shift = crate::minimize::newton::factor_shifted(&p, &mut chol, &mut h, 0.0, mu_min, &x).ok_or_else(|| anyhow::anyhow!("no shift made the Hessian factorizable"))?;
     let factorization_ms = time_ms(a.repeat, || {
-        std::hint::black_box(chol.factor(&h, shift, &x));
+        std::hint::black_box(chol.factor(&mut h, shift, &x));
     });
     let mut b = v.clone();
     let solve_ms = time_ms(a.repeat, || {

@@ -66,12 +66,12 @@ pub fn correct(model: &Model, s: &Settings, mut x: Vec<f64>, plane: &Plane) -> (
             message = format!("the arclength corrector did not converge in {max_it} iterations (max force {:.3e}, plane residual {:.3e})", max_force(&g), residual_n);
             break;
         }
-        let h = p.hessian(&x);
+        let mut h = p.hessian(&x);
         // Off the curve (a predicted point) or along the nearly-symmetric
         // rotation about z, H_yy can be indefinite: shift it (a modified
         // Newton step; the solution is that of the unshifted equations).
         let mu_min = 1e-9 * diagonal_scale(&h);
-        if factor_shifted(&p, &mut chol, &h, 0.0, mu_min, &x).is_none() {
+        if factor_shifted(&p, &mut chol, &mut h, 0.0, mu_min, &x).is_none() {
             status = Termination::Stalled;
             message = "no shift made the displacement-controlled Hessian factorizable; take a smaller arclength step".into();
             break;

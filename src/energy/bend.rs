@@ -15,7 +15,7 @@
 //! dual numbers (exact). The assembled Hessian uses the per-hinge kernel.
 use super::coloring::Coloring;
 use super::parallel;
-use super::{push_block, Block, Term, TermKind};
+use super::{push_block, BlockSink, Term, TermKind};
 use crate::geometry::vec3::{at, cross, dot, scale, sub};
 use crate::geometry::{dual::DualN, hinge, Dual, Real};
 use rayon::prelude::*;
@@ -215,7 +215,7 @@ impl Term for Bend {
         self.scatter(&pos, &mut nrm, out, |c: Dual<f64>| c.eps);
     }
 
-    fn hessian_blocks(&self, x: &[f64], out: &mut Vec<Block>) {
+    fn hessian_blocks(&self, x: &[f64], out: &mut dyn BlockSink) {
         parallel::blocks(self.hinges.len(), out, |h, out| {
             let q = self.hinges[h];
             let p = q.map(|v| at(x, v));

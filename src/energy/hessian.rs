@@ -1,21 +1,23 @@
-//! Assembling 3x3 vertex blocks into a faer `SparseColMat`.
+//! Assembling 3x3 vertex blocks into a faer `SparseColMat`, without keeping
+//! the blocks.
 //!
-//! Blocks are sorted by (column, row) vertex pair (counting sort by column,
-//! then a sort of each short column by (row, emission index), so duplicates
-//! are summed in emission order: deterministic) and summed straight into
-//! compressed columns; every vertex gets a diagonal block, so the pattern
-//! always holds the diagonal. This is far cheaper than
-//! sorting nine scalar triplets per block. Where the terms emit the same
-//! blocks as last time, a [`Plan`] of the last assembly scatters them
-//! without sorting.
-use super::Block;
+//! The terms send their blocks to a [`BlockSink`] a chunk at a time, in
+//! emission order. A [`Plan`] of the emission (each block's (row, column)
+//! pair and where its nine entries go in the compressed columns) lets the
+//! assembly scatter every block straight into the values as it arrives:
+//! memory holds the matrix, not the blocks (at R = 290.7 the blocks of one
+//! Hessian, 15M of 80 bytes, would take 1.2 GB; the plan takes 16 bytes a
+//! block). When the emission differs from the plan's (a contact came or
+//! went), the pass records the new (row, column) pairs instead, a new plan
+//! is built from them (counting sort by column, then by (row, emission
+//! index) within each short column: every vertex also gets a diagonal
+//! block, so the pattern always holds the diagonal) and the blocks are
+//! emitted again into it. Duplicates are summed in emission order, so the
+//! values are the same bit for bit whichever pass made the plan.
+use super::{Block, BlockSink};
 use faer::sparse::{SparseColMat, SymbolicSparseColMat};
 
-/// Where each block of the last assembly went: while the terms emit the
-/// same sequence of (row, column) blocks (the sparsity pattern and the
-/// emission order unchanged, as along a branch without new contacts), the
-/// next assembly scatters each block straight to its place, with no
-/// sorting, in emission order (the sums are bitwise those of a fresh assembly).
+/// Where each block of an emission goes (see the module docs).
 #[derive(Default)]
 pub struct Plan {
     keys: Vec<(u32, u32)>,
@@ -23,7 +25,6 @@ pub struct Plan {
     targets: Vec<u32>,
     /// Distance between the block's columns in the values (3 x its column's block count).
     strides: Vec<u32>,
-    free: Option<Vec<bool>>,
     symbolic: Option<SymbolicSparseColMat<usize>>,
 }
 
@@ -32,52 +33,108 @@ thread_local! {
     static PLAN: std::cell::RefCell<Plan> = std::cell::RefCell::new(Plan::default());
 }
 
-/// As [`assemble`], with this thread's plan of the last assembly: a run's
-/// Hessians along a branch reuse one plan (its keys decide whether it fits).
-pub fn assemble_cached(n_vertices: usize, blocks: &mut Vec<Block>, free: Option<&[bool]>) -> SparseColMat<usize, f64> {
-    PLAN.with(|p| assemble_planned(n_vertices, blocks, free, &mut p.borrow_mut()))
+/// As [`assemble_streamed`], with this thread's plan of the last assembly: a
+/// run's Hessians along a branch reuse one plan.
+pub fn assemble_cached(n_vertices: usize, free: Option<&[bool]>, emit: &dyn Fn(&mut dyn BlockSink)) -> SparseColMat<usize, f64> {
+    PLAN.with(|p| assemble_streamed(n_vertices, free, &mut p.borrow_mut(), emit))
 }
 
-/// As [`assemble`], reusing (and refreshing) `plan`.
-pub fn assemble_planned(n_vertices: usize, blocks: &mut Vec<Block>, free: Option<&[bool]>, plan: &mut Plan) -> SparseColMat<usize, f64> {
-    push_diagonal(n_vertices, blocks);
-    let same = plan.symbolic.is_some()
-        && plan.keys.len() == blocks.len()
-        && plan.free.as_deref() == free
-        && plan.keys.iter().zip(blocks.iter()).all(|(k, b)| *k == (b.row, b.col));
-    if !same {
-        let h = assemble_fresh(n_vertices, blocks, free, Some(plan));
-        plan.keys = blocks.iter().map(|b| (b.row, b.col)).collect();
-        plan.free = free.map(|f| f.to_vec());
-        plan.symbolic = Some(h.symbolic().to_owned().expect("pattern"));
-        return h;
-    }
-    let symbolic = plan.symbolic.as_ref().expect("plan");
-    let mut val = vec![0.0; symbolic.row_idx().len()];
-    for ((b, &t), &s) in blocks.iter().zip(&plan.targets).zip(&plan.strides) {
-        let (t, s) = (t as usize, s as usize);
-        for c in 0..3 {
-            for r in 0..3 {
-                val[t + c * s + r] += b.m[r][c];
-            }
+/// The Hessian on `n_vertices` vertices whose blocks `emit` sends to its
+/// sink (called once when `plan` fits the emission, twice when it does not;
+/// it must emit the same blocks each time). Coordinates with
+/// `free[k] == false` get an identity row and column (held coordinates).
+pub fn assemble_streamed(n_vertices: usize, free: Option<&[bool]>, plan: &mut Plan, emit: &dyn Fn(&mut dyn BlockSink)) -> SparseColMat<usize, f64> {
+    let fits = plan.symbolic.as_ref().is_some_and(|s| s.ncols() == 3 * n_vertices);
+    let keys = if fits {
+        let mut sink = Scatter::new(plan);
+        emit(&mut sink);
+        match sink.finish() {
+            Ok(val) => return finish(plan, val, free),
+            Err(keys) => keys,
         }
-    }
+    } else {
+        let mut keys = Keys(Vec::new());
+        emit(&mut keys);
+        keys.0
+    };
+    plan.rebuild(n_vertices, keys);
+    let mut sink = Scatter::new(plan);
+    emit(&mut sink);
+    let val = sink.finish().unwrap_or_else(|_| panic!("the Hessian's terms emitted different blocks on a second pass over the same state"));
+    finish(plan, val, free)
+}
+
+/// The Hessian from `blocks` on `n_vertices` vertices, with a fresh plan.
+pub fn assemble(n_vertices: usize, blocks: &[Block], free: Option<&[bool]>) -> SparseColMat<usize, f64> {
+    assemble_streamed(n_vertices, free, &mut Plan::default(), &|s| s.put(blocks))
+}
+
+fn finish(plan: &Plan, mut val: Vec<f64>, free: Option<&[bool]>) -> SparseColMat<usize, f64> {
+    let symbolic = plan.symbolic.as_ref().expect("plan");
     if let Some(f) = free {
         hold(symbolic.col_ptr(), symbolic.row_idx(), &mut val, f);
     }
     SparseColMat::new(symbolic.clone(), val)
 }
 
-/// The Hessian from `blocks` on `n_vertices` vertices. Coordinates with
-/// `free[k] == false` get an identity row and column (held coordinates).
-pub fn assemble(n_vertices: usize, blocks: &mut Vec<Block>, free: Option<&[bool]>) -> SparseColMat<usize, f64> {
-    push_diagonal(n_vertices, blocks);
-    assemble_fresh(n_vertices, blocks, free, None)
+/// Collects the (row, column) pairs of an emission.
+struct Keys(Vec<(u32, u32)>);
+
+impl BlockSink for Keys {
+    fn put(&mut self, blocks: &[Block]) {
+        self.0.extend(blocks.iter().map(|b| (b.row, b.col)));
+    }
 }
 
-/// A zero diagonal block per vertex (the pattern always holds the diagonal).
-fn push_diagonal(n_vertices: usize, blocks: &mut Vec<Block>) {
-    blocks.extend((0..n_vertices as u32).map(|v| Block { row: v, col: v, m: [[0.0; 3]; 3] }));
+/// Scatters blocks into the values while the emission follows the plan;
+/// from the first block that does not, records the pairs instead.
+struct Scatter<'a> {
+    plan: &'a Plan,
+    val: Vec<f64>,
+    at: usize,
+    diverged: Option<Vec<(u32, u32)>>,
+}
+
+impl<'a> Scatter<'a> {
+    fn new(plan: &'a Plan) -> Scatter<'a> {
+        let nnz = plan.symbolic.as_ref().map_or(0, |s| s.row_idx().len());
+        Scatter { plan, val: vec![0.0; nnz], at: 0, diverged: None }
+    }
+
+    /// The values, or the emission's pairs when it left the plan.
+    fn finish(self) -> Result<Vec<f64>, Vec<(u32, u32)>> {
+        match self.diverged {
+            None if self.at == self.plan.keys.len() => Ok(self.val),
+            None => Err(self.plan.keys[..self.at].to_vec()),
+            Some(keys) => Err(keys),
+        }
+    }
+}
+
+impl BlockSink for Scatter<'_> {
+    fn put(&mut self, blocks: &[Block]) {
+        for b in blocks {
+            let key = (b.row, b.col);
+            if let Some(keys) = &mut self.diverged {
+                keys.push(key);
+                continue;
+            }
+            if self.plan.keys.get(self.at) != Some(&key) {
+                let mut keys = Vec::with_capacity(self.plan.keys.len() + self.plan.keys.len() / 16);
+                keys.extend_from_slice(&self.plan.keys[..self.at]);
+                keys.push(key);
+                self.diverged = Some(keys);
+                continue;
+            }
+            let (t, s) = (self.plan.targets[self.at] as usize, self.plan.strides[self.at] as usize);
+            for c in 0..3 {
+                for r in 0..3 {
+                    self.val[t + c * s + r] += b.m[r][c];
+                }
+            }
+            self.at += 1;
+        }
+    }
 }
 
 /// Held coordinates: identity rows and columns.
@@ -92,83 +149,74 @@ fn hold(col_ptr: &[usize], row_idx: &[usize], val: &mut [f64], f: &[bool]) {
     }
 }
 
-/// Sorts and sums `blocks` (the diagonal ones included) into compressed
-/// columns; records where each block went in `plan`.
-fn assemble_fresh(n_vertices: usize, blocks: &[Block], free: Option<&[bool]>, mut plan: Option<&mut Plan>) -> SparseColMat<usize, f64> {
-    // counting sort by column, then by (row, emission index) within each
-    // short column: duplicates meet in emission order (deterministic sums)
-    let mut start = vec![0usize; n_vertices + 1];
-    for b in blocks.iter() {
-        start[b.col as usize + 1] += 1;
-    }
-    for v in 0..n_vertices {
-        start[v + 1] += start[v];
-    }
-    let mut fill = start.clone();
-    let mut order = vec![(0u32, 0u32); blocks.len()]; // (row, block index)
-    for (k, b) in blocks.iter().enumerate() {
-        order[fill[b.col as usize]] = (b.row, k as u32);
-        fill[b.col as usize] += 1;
-    }
-    drop(fill);
-    // distinct rows per column: the compressed columns' lengths
-    let mut distinct = vec![0usize; n_vertices];
-    for v in 0..n_vertices {
-        let col = &mut order[start[v]..start[v + 1]];
-        col.sort_unstable();
-        distinct[v] = 1 + col.windows(2).filter(|w| w[0].0 != w[1].0).count();
-    }
-    let n = 3 * n_vertices;
-    let mut col_ptr = Vec::with_capacity(n + 1);
-    col_ptr.push(0usize);
-    for &d in &distinct {
-        for _ in 0..3 {
-            col_ptr.push(col_ptr.last().expect("col_ptr") + 3 * d);
+impl Plan {
+    /// The pattern of the emission `keys` (plus a diagonal block per vertex)
+    /// and where each of its blocks goes.
+    fn rebuild(&mut self, n_vertices: usize, keys: Vec<(u32, u32)>) {
+        // counting sort by column, then by (row, emission index) within each
+        // short column (the diagonal blocks count as emitted last)
+        let n_blocks = keys.len() + n_vertices;
+        let key = |k: usize| if k < keys.len() { keys[k] } else { let v = (k - keys.len()) as u32; (v, v) };
+        let mut start = vec![0usize; n_vertices + 1];
+        for k in 0..n_blocks {
+            start[key(k).1 as usize + 1] += 1;
         }
-    }
-    let nnz = *col_ptr.last().expect("col_ptr");
-    let mut row_idx = vec![0usize; nnz];
-    let mut val = vec![0.0; nnz];
-    if let Some(p) = plan.as_deref_mut() {
-        p.targets.clear();
-        p.targets.resize(blocks.len(), 0);
-        p.strides.clear();
-        p.strides.resize(blocks.len(), 0);
-    }
-    for v in 0..n_vertices {
-        let base = col_ptr[3 * v];
-        let stride = 3 * distinct[v];
-        let mut slot = usize::MAX; // the current distinct row's rank in the column
-        let mut last_row = u32::MAX;
-        for &(row, k) in &order[start[v]..start[v + 1]] {
-            let m = &blocks[k as usize].m;
-            let first = row != last_row;
-            if first {
-                slot = slot.wrapping_add(1);
-                last_row = row;
+        for v in 0..n_vertices {
+            start[v + 1] += start[v];
+        }
+        let mut fill = start.clone();
+        let mut order = vec![(0u32, 0u32); n_blocks]; // (row, block index)
+        for k in 0..n_blocks {
+            let (row, col) = key(k);
+            order[fill[col as usize]] = (row, k as u32);
+            fill[col as usize] += 1;
+        }
+        drop(fill);
+        // distinct rows per column: the compressed columns' lengths
+        let mut distinct = vec![0usize; n_vertices];
+        for v in 0..n_vertices {
+            let col = &mut order[start[v]..start[v + 1]];
+            col.sort_unstable();
+            distinct[v] = 1 + col.windows(2).filter(|w| w[0].0 != w[1].0).count();
+        }
+        let n = 3 * n_vertices;
+        let mut col_ptr = Vec::with_capacity(n + 1);
+        col_ptr.push(0usize);
+        for &d in &distinct {
+            for _ in 0..3 {
+                col_ptr.push(col_ptr.last().expect("col_ptr") + 3 * d);
             }
-            if let Some(p) = plan.as_deref_mut() {
-                p.targets[k as usize] = (base + 3 * slot) as u32;
-                p.strides[k as usize] = stride as u32;
-            }
-            for c in 0..3 {
-                for r in 0..3 {
-                    let at = base + c * stride + 3 * slot + r;
-                    if first {
-                        row_idx[at] = 3 * row as usize + r;
-                        val[at] = m[r][c];
-                    } else {
-                        val[at] += m[r][c];
+        }
+        let nnz = *col_ptr.last().expect("col_ptr");
+        assert!(nnz <= u32::MAX as usize, "the Hessian has {nnz} nonzeros, more than a plan's 32-bit offsets hold");
+        let mut row_idx = vec![0usize; nnz];
+        let (mut targets, mut strides) = (vec![0u32; keys.len()], vec![0u32; keys.len()]);
+        for v in 0..n_vertices {
+            let base = col_ptr[3 * v];
+            let stride = 3 * distinct[v];
+            let mut slot = usize::MAX; // the current distinct row's rank in the column
+            let mut last_row = u32::MAX;
+            for &(row, k) in &order[start[v]..start[v + 1]] {
+                if row != last_row {
+                    slot = slot.wrapping_add(1);
+                    last_row = row;
+                    for c in 0..3 {
+                        for r in 0..3 {
+                            row_idx[base + c * stride + 3 * slot + r] = 3 * row as usize + r;
+                        }
                     }
+                }
+                if (k as usize) < keys.len() {
+                    targets[k as usize] = (base + 3 * slot) as u32;
+                    strides[k as usize] = stride as u32;
                 }
             }
         }
+        self.keys = keys;
+        self.targets = targets;
+        self.strides = strides;
+        self.symbolic = Some(SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx));
     }
-    if let Some(f) = free {
-        hold(&col_ptr, &row_idx, &mut val, f);
-    }
-    let symbolic = SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
-    SparseColMat::new(symbolic, val)
 }
 
 #[cfg(test)]
@@ -198,19 +246,48 @@ mod tests {
         let base = random_blocks(&mut rng, nv, 400);
         let free: Vec<bool> = (0..3 * nv as usize).map(|i| i % 7 != 3).collect();
         let (mut plan, mut plan_all) = (Plan::default(), Plan::default());
-        for round in 0..4 {
-            // same keys, new values (rounds 1, 2), then new keys (round 3)
+        for round in 0..6 {
+            // same keys, new values (rounds 1, 2), then blocks added (3),
+            // blocks removed (4), one block moved in the middle (5)
             let mut blocks: Vec<Block> = base.iter().map(|b| Block { m: b.m.map(|r| r.map(|v| v * (1.0 + round as f64))), ..*b }).collect();
-            if round == 3 {
-                blocks.extend(random_blocks(&mut rng, nv, 10));
+            match round {
+                3 => blocks.extend(random_blocks(&mut rng, nv, 10)),
+                4 => blocks.truncate(350),
+                5 => blocks[200].row = (blocks[200].row + 1) % nv,
+                _ => {}
             }
-            let fresh = assemble(nv as usize, &mut blocks.clone(), Some(&free));
-            let planned = assemble_planned(nv as usize, &mut blocks.clone(), Some(&free), &mut plan);
+            let fresh = assemble(nv as usize, &blocks, Some(&free));
+            let passes = std::cell::Cell::new(0);
+            let planned = assemble_streamed(nv as usize, Some(&free), &mut plan, &|s| {
+                passes.set(passes.get() + 1);
+                s.put(&blocks)
+            });
             assert!(same(&fresh, &planned), "round {round}");
-            // rounds 1 and 2 take the planned path (the keys are those of round 0)
-            assert_eq!(plan.keys.len() == blocks.len() + nv as usize, true);
-            let unheld = assemble_planned(nv as usize, &mut blocks.clone(), None, &mut plan_all);
-            assert!(same(&assemble(nv as usize, &mut blocks, None), &unheld), "round {round}, nothing held");
+            assert_eq!(plan.keys.len(), blocks.len());
+            // rounds 1 and 2 follow the plan of round 0: one pass
+            assert_eq!(passes.get(), if round == 1 || round == 2 { 1 } else { 2 }, "round {round}");
+            // the emission in uneven chunks, nothing held
+            let unheld = assemble_streamed(nv as usize, None, &mut plan_all, &|s| {
+                for c in blocks.chunks(37) {
+                    s.put(c);
+                }
+            });
+            assert!(same(&assemble(nv as usize, &blocks, None), &unheld), "round {round}, nothing held");
         }
+    }
+
+    #[test]
+    fn every_vertex_has_a_diagonal_and_duplicates_add() {
+        let m = |v: f64| [[v, 1.0, 0.0], [1.0, v, 0.0], [0.0, 0.0, v]];
+        let blocks = [Block { row: 0, col: 1, m: m(2.0) }, Block { row: 1, col: 0, m: m(2.0) }, Block { row: 0, col: 1, m: m(3.0) }];
+        let h = assemble(3, &blocks, None);
+        let dense = h.to_dense();
+        assert_eq!(dense[(0, 3)], 5.0);
+        assert_eq!(dense[(1, 3)], 2.0);
+        assert_eq!(dense[(3, 0)], 2.0);
+        // vertex 2 has no block but its diagonal is in the pattern
+        let cp = h.symbolic().col_ptr();
+        assert_eq!(cp[7] - cp[6], 3);
+        assert_eq!(dense[(6, 6)], 0.0);
     }
 }

@@ -3,7 +3,7 @@
 //! `R_h` in the plane `z = 0`). The ring never moves, so its cell grid is
 //! built once.
 use super::parallel;
-use super::{push_block, Block, Term, TermKind};
+use super::{push_block, BlockSink, Term, TermKind};
 use crate::geometry::radial::{PairDerivs, Wca};
 use crate::geometry::vec3::at;
 use crate::neighbor::cells::CellGrid;
@@ -117,7 +117,7 @@ impl Term for HoleRing {
         });
     }
 
-    fn hessian_blocks(&self, x: &[f64], out: &mut Vec<Block>) {
+    fn hessian_blocks(&self, x: &[f64], out: &mut dyn BlockSink) {
         parallel::blocks(x.len() / 3, out, |i, out| {
             let mut m = [[0.0; 3]; 3];
             let mut any = false;

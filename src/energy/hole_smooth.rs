@@ -10,7 +10,7 @@
 //! mapped to Cartesian coordinates. It is exactly rotation invariant about z,
 //! which the discrete ring is not.
 use super::parallel;
-use super::{push_block, Block, Term, TermKind};
+use super::{push_block, BlockSink, Term, TermKind};
 use crate::geometry::radial::Wca;
 use crate::geometry::vec3::at;
 use crate::geometry::{Dual, Real};
@@ -176,7 +176,7 @@ impl Term for HoleSmooth {
         });
     }
 
-    fn hessian_blocks(&self, x: &[f64], out: &mut Vec<Block>) {
+    fn hessian_blocks(&self, x: &[f64], out: &mut dyn BlockSink) {
         parallel::blocks(x.len() / 3, out, |i, out| {
             let p = at(x, i);
             if let Some(rho) = self.in_range(p) {

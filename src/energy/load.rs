@@ -1,5 +1,5 @@
 //! The tip load: a point force `F` along `-z` on the tip, energy `F z_tip`.
-use super::{Block, Term, TermKind};
+use super::{BlockSink, Term, TermKind};
 
 pub struct Load {
     pub force: f64,
@@ -18,7 +18,7 @@ impl Term for Load {
         self.energy(x)
     }
     fn hvp(&self, _x: &[f64], _v: &[f64], _out: &mut [f64]) {}
-    fn hessian_blocks(&self, _x: &[f64], _out: &mut Vec<Block>) {}
+    fn hessian_blocks(&self, _x: &[f64], _out: &mut dyn BlockSink) {}
     fn vertex_energies(&self, x: &[f64], out: &mut [f64]) {
         out[self.tip] += self.energy(x);
     }

@@ -48,6 +48,19 @@ pub struct Block {
     pub m: [[f64; 3]; 3],
 }
 
+/// Where a term's Hessian blocks go, a chunk at a time in emission order: a
+/// `Vec<Block>` collects them, the assembly ([`hessian::assemble_streamed`])
+/// scatters them into the matrix without keeping them.
+pub trait BlockSink {
+    fn put(&mut self, blocks: &[Block]);
+}
+
+impl BlockSink for Vec<Block> {
+    fn put(&mut self, blocks: &[Block]) {
+        self.extend_from_slice(blocks);
+    }
+}
+
 /// An energy term of the sheet. `x` holds the `3 n` coordinates of the sheet
 /// vertices (fixed vertices, such as the ring, belong to the term itself).
 pub trait Term: Send + Sync {
@@ -60,8 +73,9 @@ pub trait Term: Send + Sync {
     fn refresh(&self, _x: &[f64]) {}
     /// Adds the exact Hessian at `x` times `v` to `out`.
     fn hvp(&self, x: &[f64], v: &[f64], out: &mut [f64]);
-    /// Appends the Hessian at `x` as 3x3 vertex blocks (duplicates are summed).
-    fn hessian_blocks(&self, x: &[f64], out: &mut Vec<Block>);
+    /// Sends the Hessian at `x` to `out` as 3x3 vertex blocks (duplicates are
+    /// summed), the same blocks in the same order on every call at the same `x`.
+    fn hessian_blocks(&self, x: &[f64], out: &mut dyn BlockSink);
     /// Adds each vertex's share of the energy at `x` to `out` (length `n`):
     /// an element's energy split evenly between the vertices it belongs to
     /// (a bond's two ends, a hinge's shared edge, a WCA pair; a contact with

@@ -2,7 +2,7 @@
 //!
 //! Work is cut into chunks of a fixed size (independent of the thread count);
 //! each chunk is summed in order and the chunk sums are added sequentially.
-use super::Block;
+use super::{Block, BlockSink};
 use rayon::prelude::*;
 
 /// Vertices (or elements) per parallel chunk.
@@ -52,21 +52,25 @@ pub fn per_vertex_add(out: &mut [f64], f: impl Fn(usize) -> [f64; 3] + Sync) {
     });
 }
 
-/// Collects the triplets that `f(i, out)` appends for each `i < n`, in order.
-pub fn blocks(n: usize, out: &mut Vec<Block>, f: impl Fn(usize, &mut Vec<Block>) + Sync) {
+/// Sends `out` the blocks that `f(i, out)` appends for each `i < n`, in
+/// order: the chunks are computed in parallel a few per thread at a time, and
+/// each is handed on and dropped, so that no more than those few are held.
+pub fn blocks(n: usize, out: &mut dyn BlockSink, f: impl Fn(usize, &mut Vec<Block>) + Sync) {
     let n_chunks = n.div_ceil(CHUNK);
-    let parts: Vec<Vec<Block>> = (0..n_chunks)
-        .into_par_iter()
-        .map(|c| {
-            let mut v = Vec::new();
-            for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
-                f(i, &mut v);
-            }
-            v
-        })
-        .collect();
-    out.reserve(parts.iter().map(|p| p.len()).sum());
-    for p in parts {
-        out.extend(p);
+    let wave = 8 * rayon::current_num_threads().max(1);
+    for first in (0..n_chunks).step_by(wave) {
+        let parts: Vec<Vec<Block>> = (first..(first + wave).min(n_chunks))
+            .into_par_iter()
+            .map(|c| {
+                let mut v = Vec::new();
+                for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
+                    f(i, &mut v);
+                }
+                v
+            })
+            .collect();
+        for p in &parts {
+            out.put(p);
+        }
     }
 }

@@ -6,7 +6,7 @@
 //! evaluation first checks the rebuild rule and rebuilds when needed, so a
 //! caller can never evaluate with a stale list.
 use super::parallel;
-use super::{push_block, Block, Term, TermKind};
+use super::{push_block, BlockSink, Term, TermKind};
 use crate::csr::Csr;
 use crate::geometry::radial::Wca;
 use crate::geometry::vec3::at;
@@ -148,7 +148,7 @@ impl Term for SelfAvoid {
         crate::contact::advance::sheet_pairs(x, d, &self.excluded, fraction)
     }
 
-    fn hessian_blocks(&self, x: &[f64], out: &mut Vec<Block>) {
+    fn hessian_blocks(&self, x: &[f64], out: &mut dyn BlockSink) {
         self.with_list(x, |list| {
             parallel::blocks(x.len() / 3, out, |i, out| {
                 let mut diag = [[0.0; 3]; 3];

@@ -6,7 +6,7 @@
 //! forces straight into the gradient.
 use super::coloring::Coloring;
 use super::parallel;
-use super::{push_block, Block, Term, TermKind};
+use super::{push_block, BlockSink, Term, TermKind};
 use crate::geometry::radial::{harmonic, PairDerivs};
 use crate::geometry::vec3::at;
 
@@ -71,7 +71,7 @@ impl Term for Stretch {
         }
     }
 
-    fn hessian_blocks(&self, x: &[f64], out: &mut Vec<Block>) {
+    fn hessian_blocks(&self, x: &[f64], out: &mut dyn BlockSink) {
         parallel::blocks(self.bonds.len(), out, |b, out| {
             let (d, p) = self.bond(x, b);
             let [i, j] = self.bonds[b];

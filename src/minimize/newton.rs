@@ -11,7 +11,7 @@ use crate::sparse_cholesky::Cholesky;
 
 /// Factorizes `h + mu I` starting from `mu` and raising it tenfold (from
 /// `mu_min`) until the factorization succeeds; returns the shift used.
-pub(crate) fn factor_shifted(p: &Problem, chol: &mut Cholesky, h: &faer::sparse::SparseColMat<usize, f64>, mu: f64, mu_min: f64, x: &[f64]) -> Option<f64> {
+pub(crate) fn factor_shifted(p: &Problem, chol: &mut Cholesky, h: &mut faer::sparse::SparseColMat<usize, f64>, mu: f64, mu_min: f64, x: &[f64]) -> Option<f64> {
     let mut mu = mu;
     for _ in 0..60 {
         p.count_factorization();
@@ -240,13 +240,13 @@ impl Minimizer for Newton {
         let (mu, mu_min) = if chord {
             (0.0, 0.0)
         } else {
-            let h = p.hessian(&s.x);
+            let mut h = p.hessian(&s.x);
             if h.val().iter().any(|v| !v.is_finite()) {
                 return Step::Fail(Termination::NonFinite, format!("the Hessian is not finite: {}; check the start for overlapping vertices", p.model.describe_non_finite(&s.x)));
             }
             let diag_scale = diagonal_scale(&h);
             let mu_min = 1e-12 * diag_scale;
-            let Some(mu) = factor_shifted(p, &mut self.cholesky, &h, self.mu, mu_min, &s.x) else {
+            let Some(mu) = factor_shifted(p, &mut self.cholesky, &mut h, self.mu, mu_min, &s.x) else {
                 return Step::Fail(Termination::Stalled, "no shift made the Hessian factorizable; try --method newton-cg".into());
             };
             self.cholesky.solve(&mut d);

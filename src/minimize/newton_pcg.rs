@@ -64,10 +64,10 @@ impl Minimizer for NewtonPcg {
         }
         let n = s.x.len();
         if !self.factored || self.last_inner > self.refactor_after || self.failures > 0 {
-            let h = p.hessian(&s.x);
+            let mut h = p.hessian(&s.x);
             let mu_min = 1e-9 * diagonal_scale(&h);
             let start = if self.failures > 0 { (16.0 * self.mu).max(1e3 * mu_min) } else { self.mu / 16.0 };
-            let Some(mu) = factor_shifted(p, &mut self.cholesky, &h, if start < mu_min { 0.0 } else { start }, mu_min, &s.x) else {
+            let Some(mu) = factor_shifted(p, &mut self.cholesky, &mut h, if start < mu_min { 0.0 } else { start }, mu_min, &s.x) else {
                 return Step::Fail(Termination::Stalled, "no shift made the Hessian factorizable; try --method newton-cg".into());
             };
             self.mu = mu;

@@ -33,10 +33,10 @@ impl LaggedCholesky {
     /// when no shift makes the Hessian factorizable.
     pub fn apply(&mut self, p: &Problem, x: &[f64], g: &[f64]) -> Option<Vec<f64>> {
         if !self.ready || self.age >= self.refresh_every {
-            let h = p.hessian(x);
+            let mut h = p.hessian(x);
             let mu_min = 1e-9 * diagonal_scale(&h);
             // a small positive shift keeps M definite along the near-zero rotation mode
-            self.mu = factor_shifted(p, &mut self.cholesky, &h, (self.mu / 16.0).max(mu_min), mu_min, x)?;
+            self.mu = factor_shifted(p, &mut self.cholesky, &mut h, (self.mu / 16.0).max(mu_min), mu_min, x)?;
             self.ready = true;
             self.age = 0;
         }

@@ -1,7 +1,6 @@
 //! The minimization problem: a model, the force on the tip, and which
 //! coordinates may move. The ring is not part of the unknowns; the tip's x and
 //! y are held on the axis unless the tip is free. Every evaluation is counted.
-use crate::energy::Block;
 use crate::model::Model;
 use faer::sparse::SparseColMat;
 use serde::{Deserialize, Serialize};
@@ -26,8 +25,6 @@ pub struct Problem<'a> {
     evals: AtomicUsize,
     hvps: AtomicUsize,
     factorizations: AtomicUsize,
-    /// Reused block buffer of [`Problem::hessian`].
-    blocks: std::sync::Mutex<Vec<Block>>,
 }
 
 impl<'a> Problem<'a> {
@@ -62,7 +59,6 @@ impl<'a> Problem<'a> {
             evals: AtomicUsize::new(0),
             hvps: AtomicUsize::new(0),
             factorizations: AtomicUsize::new(0),
-            blocks: std::sync::Mutex::new(Vec::new()),
         }
     }
 
@@ -111,7 +107,7 @@ impl<'a> Problem<'a> {
     /// The assembled Hessian with held rows and columns replaced by the identity
     /// (shifts are applied by [`crate::sparse_cholesky::Cholesky::factor`]).
     pub fn hessian(&self, x: &[f64]) -> SparseColMat<usize, f64> {
-        self.model.assemble_hessian(x, &mut self.blocks.lock().expect("block buffer"), Some(&self.free))
+        self.model.assemble_hessian(x, Some(&self.free))
     }
 
     pub fn count_factorization(&self) {
