@@ -258,7 +258,7 @@ impl Model {
     }
 
     /// The assembled sparse Hessian (full, symmetric).
-    pub fn hessian(&self, x: &[f64]) -> SparseColMat<usize, f64> {
+    pub fn hessian(&self, x: &[f64]) -> SparseColMat<u32, f64> {
         self.assemble_hessian(x, None)
     }
 
@@ -266,7 +266,7 @@ impl Model {
     /// they are emitted (this thread's plan of the last assembly,
     /// [`crate::energy::hessian`]); coordinates with `free[k] == false` get
     /// an identity row and column.
-    pub fn assemble_hessian(&self, x: &[f64], free: Option<&[bool]>) -> SparseColMat<usize, f64> {
+    pub fn assemble_hessian(&self, x: &[f64], free: Option<&[bool]>) -> SparseColMat<u32, f64> {
         crate::profile::timed(crate::profile::Phase::Assembly, || {
             crate::energy::hessian::assemble_cached(self.n_vertices(), free, &|sink| {
                 for t in &self.terms {
@@ -317,13 +317,13 @@ impl Model {
 }
 
 /// `y = A x` for a sparse column matrix.
-pub fn sparse_matvec(a: &SparseColMat<usize, f64>, x: &[f64]) -> Vec<f64> {
+pub fn sparse_matvec(a: &SparseColMat<u32, f64>, x: &[f64]) -> Vec<f64> {
     let mut y = vec![0.0; a.nrows()];
     let s = a.symbolic();
     let (cp, ri, val) = (s.col_ptr(), s.row_idx(), a.val());
     for c in 0..a.ncols() {
-        for k in cp[c]..cp[c + 1] {
-            y[ri[k]] += val[k] * x[c];
+        for k in cp[c] as usize..cp[c + 1] as usize {
+            y[ri[k] as usize] += val[k] * x[c];
         }
     }
     y

@@ -11,13 +11,13 @@
 use faer::sparse::SymbolicSparseColMatRef;
 
 /// Vertex adjacency from a pattern with 3x3 blocks (vertex `v` = rows 3v..3v+2).
-fn vertex_graph(pattern: SymbolicSparseColMatRef<'_, usize>) -> Vec<Vec<u32>> {
+fn vertex_graph(pattern: SymbolicSparseColMatRef<'_, u32>) -> Vec<Vec<u32>> {
     let nv = pattern.ncols() / 3;
     let (cp, ri) = (pattern.col_ptr(), pattern.row_idx());
     (0..nv)
         .map(|v| {
             let c = 3 * v;
-            let mut adj: Vec<u32> = ri[cp[c]..cp[c + 1]].iter().map(|&r| (r / 3) as u32).filter(|&u| u as usize != v).collect();
+            let mut adj: Vec<u32> = ri[cp[c] as usize..cp[c + 1] as usize].iter().map(|&r| (r / 3) as u32).filter(|&u| u as usize != v).collect();
             adj.dedup();
             adj
         })
@@ -79,12 +79,12 @@ fn dissect(verts: &mut [u32], x: &[f64], adj: &[Vec<u32>], mark: &mut [u8], out:
 }
 
 /// The permutation `(forward, inverse)` on the coordinates: `forward[new] = old`.
-pub fn nested_dissection(pattern: SymbolicSparseColMatRef<'_, usize>, x: &[f64]) -> (Vec<usize>, Vec<usize>) {
+pub fn nested_dissection(pattern: SymbolicSparseColMatRef<'_, u32>, x: &[f64]) -> (Vec<u32>, Vec<u32>) {
     permutation(&vertex_order(pattern, x))
 }
 
 /// The nested-dissection order of the vertices (`order[new] = old vertex`).
-pub fn vertex_order(pattern: SymbolicSparseColMatRef<'_, usize>, x: &[f64]) -> Vec<u32> {
+pub fn vertex_order(pattern: SymbolicSparseColMatRef<'_, u32>, x: &[f64]) -> Vec<u32> {
     let adj = vertex_graph(pattern);
     let nv = adj.len();
     let mut verts: Vec<u32> = (0..nv as u32).collect();
@@ -95,11 +95,11 @@ pub fn vertex_order(pattern: SymbolicSparseColMatRef<'_, usize>, x: &[f64]) -> V
 }
 
 /// The coordinate permutation `(forward, inverse)` of a vertex order.
-pub fn permutation(order: &[u32]) -> (Vec<usize>, Vec<usize>) {
-    let fwd: Vec<usize> = order.iter().flat_map(|&v| [3 * v as usize, 3 * v as usize + 1, 3 * v as usize + 2]).collect();
-    let mut inv = vec![0usize; fwd.len()];
+pub fn permutation(order: &[u32]) -> (Vec<u32>, Vec<u32>) {
+    let fwd: Vec<u32> = order.iter().flat_map(|&v| [3 * v, 3 * v + 1, 3 * v + 2]).collect();
+    let mut inv = vec![0u32; fwd.len()];
     for (new, &old) in fwd.iter().enumerate() {
-        inv[old] = new;
+        inv[old as usize] = new as u32;
     }
     (fwd, inv)
 }

@@ -21,7 +21,7 @@ pub struct Cholesky {
     /// indices, 224 MB at R = 290.7; two patterns of one size that differ
     /// in one index never share the fingerprint).
     pattern: (usize, usize, u64),
-    symbolic: Option<SymbolicCholesky<usize>>,
+    symbolic: Option<SymbolicCholesky<u32>>,
     /// positions of the diagonal entries in the matrix values
     diagonal: Vec<usize>,
     factor: Vec<f64>,
@@ -66,18 +66,18 @@ impl Cholesky {
     /// Factorizes `h + shift I` (lower triangle read); `x` (the vertex
     /// positions) drives the nested-dissection ordering when the sparsity
     /// pattern is new. False if it is not numerically positive definite.
-    pub fn factor(&mut self, h: &mut SparseColMat<usize, f64>, shift: f64, x: &[f64]) -> bool {
+    pub fn factor(&mut self, h: &mut SparseColMat<u32, f64>, shift: f64, x: &[f64]) -> bool {
         self.factor_as(h, shift, x, false)
     }
 
     /// Factorizes `h + shift I` as `L D L^T` without pivoting: an indefinite
     /// matrix factorizes too, unless a pivot vanishes (false). Without
     /// pivoting it may be inaccurate: check a solve's residual before trusting it.
-    pub fn factor_ldlt(&mut self, h: &mut SparseColMat<usize, f64>, shift: f64, x: &[f64]) -> bool {
+    pub fn factor_ldlt(&mut self, h: &mut SparseColMat<u32, f64>, shift: f64, x: &[f64]) -> bool {
         self.factor_as(h, shift, x, true)
     }
 
-    fn factor_as(&mut self, h: &mut SparseColMat<usize, f64>, shift: f64, x: &[f64], ldlt: bool) -> bool {
+    fn factor_as(&mut self, h: &mut SparseColMat<u32, f64>, shift: f64, x: &[f64], ldlt: bool) -> bool {
         let s = h.symbolic();
         self.tag = None;
         let pattern = (s.ncols(), s.row_idx().len(), fnv(s.col_ptr().iter().chain(s.row_idx()).map(|&i| i as u64)));
@@ -93,7 +93,7 @@ impl Cholesky {
             self.order = order;
             self.pattern = pattern;
             self.diagonal = (0..h.ncols())
-                .filter_map(|c| (s.col_ptr()[c]..s.col_ptr()[c + 1]).find(|&k| s.row_idx()[k] == c))
+                .filter_map(|c| (s.col_ptr()[c] as usize..s.col_ptr()[c + 1] as usize).find(|&k| s.row_idx()[k] as usize == c))
                 .collect();
             self.factor = vec![0.0; sym.len_val()];
             self.symbolic = Some(sym);

@@ -284,7 +284,7 @@ fn definite(p: &Problem, x: &[f64], n: usize, steps: usize, chol: Cholesky, shif
 /// for a random `b` with a normwise backward error
 /// `|H y - b| / (|H| |y| + |b|)` of at most 1e-12 (a stable solve gives
 /// about 1e-16; `|H|` is bounded by the largest absolute column sum).
-fn solves_accurately(h: &faer::sparse::SparseColMat<usize, f64>, chol: &mut Cholesky) -> bool {
+fn solves_accurately(h: &faer::sparse::SparseColMat<u32, f64>, chol: &mut Cholesky) -> bool {
     let n = h.ncols();
     let mut rng = SplitMix64::new(777);
     let b: Vec<f64> = (0..n).map(|_| rng.uniform_pm1()).collect();
@@ -293,6 +293,6 @@ fn solves_accurately(h: &faer::sparse::SparseColMat<usize, f64>, chol: &mut Chol
     let hy = crate::model::sparse_matvec(h, &y);
     let res: f64 = hy.iter().zip(&b).map(|(a, c)| (a - c) * (a - c)).sum::<f64>().sqrt();
     let cp = h.symbolic().col_ptr();
-    let h_norm = (0..n).map(|c| h.val()[cp[c]..cp[c + 1]].iter().map(|v| v.abs()).sum::<f64>()).fold(0.0, f64::max);
+    let h_norm = (0..n).map(|c| h.val()[cp[c] as usize..cp[c + 1] as usize].iter().map(|v| v.abs()).sum::<f64>()).fold(0.0, f64::max);
     y.iter().all(|v| v.is_finite()) && res <= 1e-12 * (h_norm * dot(&y, &y).sqrt() + dot(&b, &b).sqrt())
 }

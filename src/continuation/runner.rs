@@ -197,7 +197,7 @@ impl<'o> Runner<'o> {
         c.reach = reach;
         c.verdict = trial::verdict(c.report.status, c.moved, reach, c.saddle());
         self.out.log(&format!(
-            "  trial h = {h:.6e}: F = {:.6} z = {:.6} {} ({} it, {:.3} from the prediction, reach {:.3}, {:.2} s) lambda_min {:.4e}{}",
+            "  trial h = {h:.6e}: F = {:.6} z = {:.6} {} ({} it, {:.3} from the prediction, reach {:.3}, {:.2} s) lambda_min {:.4e} ({} Lanczos){}",
             c.force,
             c.z,
             c.verdict.key(),
@@ -206,6 +206,7 @@ impl<'o> Runner<'o> {
             reach,
             t0.elapsed().as_secs_f64(),
             c.lambda(),
+            c.stability.as_ref().map_or(0, |s| s.steps),
             if c.verdict == Verdict::Failed { format!(": {} ({})", c.report.status.key(), c.report.message) } else { String::new() }
         ));
         c

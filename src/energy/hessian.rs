@@ -24,8 +24,8 @@ pub struct Plan {
     /// Offset of each block's (0, 0) entry in the values.
     targets: Vec<u32>,
     /// Distance between the block's columns in the values (3 x its column's block count).
-    strides: Vec<u32>,
-    symbolic: Option<SymbolicSparseColMat<usize>>,
+    strides: Vec<u16>,
+    symbolic: Option<SymbolicSparseColMat<u32>>,
 }
 
 thread_local! {
@@ -35,7 +35,7 @@ thread_local! {
 
 /// As [`assemble_streamed`], with this thread's plan of the last assembly: a
 /// run's Hessians along a branch reuse one plan.
-pub fn assemble_cached(n_vertices: usize, free: Option<&[bool]>, emit: &dyn Fn(&mut dyn BlockSink)) -> SparseColMat<usize, f64> {
+pub fn assemble_cached(n_vertices: usize, free: Option<&[bool]>, emit: &dyn Fn(&mut dyn BlockSink)) -> SparseColMat<u32, f64> {
     PLAN.with(|p| assemble_streamed(n_vertices, free, &mut p.borrow_mut(), emit))
 }
 
@@ -43,7 +43,7 @@ pub fn assemble_cached(n_vertices: usize, free: Option<&[bool]>, emit: &dyn Fn(&
 /// sink (called once when `plan` fits the emission, twice when it does not;
 /// it must emit the same blocks each time). Coordinates with
 /// `free[k] == false` get an identity row and column (held coordinates).
-pub fn assemble_streamed(n_vertices: usize, free: Option<&[bool]>, plan: &mut Plan, emit: &dyn Fn(&mut dyn BlockSink)) -> SparseColMat<usize, f64> {
+pub fn assemble_streamed(n_vertices: usize, free: Option<&[bool]>, plan: &mut Plan, emit: &dyn Fn(&mut dyn BlockSink)) -> SparseColMat<u32, f64> {
     let fits = plan.symbolic.as_ref().is_some_and(|s| s.ncols() == 3 * n_vertices);
     let keys = if fits {
         let mut sink = Scatter::new(plan);
@@ -65,11 +65,11 @@ pub fn assemble_streamed(n_vertices: usize, free: Option<&[bool]>, plan: &mut Pl
 }
 
 /// The Hessian from `blocks` on `n_vertices` vertices, with a fresh plan.
-pub fn assemble(n_vertices: usize, blocks: &[Block], free: Option<&[bool]>) -> SparseColMat<usize, f64> {
+pub fn assemble(n_vertices: usize, blocks: &[Block], free: Option<&[bool]>) -> SparseColMat<u32, f64> {
     assemble_streamed(n_vertices, free, &mut Plan::default(), &|s| s.put(blocks))
 }
 
-fn finish(plan: &Plan, mut val: Vec<f64>, free: Option<&[bool]>) -> SparseColMat<usize, f64> {
+fn finish(plan: &Plan, mut val: Vec<f64>, free: Option<&[bool]>) -> SparseColMat<u32, f64> {
     let symbolic = plan.symbolic.as_ref().expect("plan");
     if let Some(f) = free {
         hold(symbolic.col_ptr(), symbolic.row_idx(), &mut val, f);
@@ -138,10 +138,10 @@ impl BlockSink for Scatter<'_> {
 }
 
 /// Held coordinates: identity rows and columns.
-fn hold(col_ptr: &[usize], row_idx: &[usize], val: &mut [f64], f: &[bool]) {
+fn hold(col_ptr: &[u32], row_idx: &[u32], val: &mut [f64], f: &[bool]) {
     for col in 0..col_ptr.len() - 1 {
-        for at in col_ptr[col]..col_ptr[col + 1] {
-            let row = row_idx[at];
+        for at in col_ptr[col] as usize..col_ptr[col + 1] as usize {
+            let row = row_idx[at] as usize;
             if !f[row] || !f[col] {
                 val[at] = if row == col { 1.0 } else { 0.0 };
             }
@@ -188,12 +188,13 @@ impl Plan {
             }
         }
         let nnz = *col_ptr.last().expect("col_ptr");
-        assert!(nnz <= u32::MAX as usize, "the Hessian has {nnz} nonzeros, more than a plan's 32-bit offsets hold");
-        let mut row_idx = vec![0usize; nnz];
-        let (mut targets, mut strides) = (vec![0u32; keys.len()], vec![0u32; keys.len()]);
+        assert!(nnz <= u32::MAX as usize, "the Hessian has {nnz} nonzeros, more than its 32-bit indices hold");
+        let mut row_idx = vec![0u32; nnz];
+        let (mut targets, mut strides) = (vec![0u32; keys.len()], vec![0u16; keys.len()]);
         for v in 0..n_vertices {
             let base = col_ptr[3 * v];
             let stride = 3 * distinct[v];
+            assert!(stride <= u16::MAX as usize, "vertex {v} is coupled to {} others, more than a plan's 16-bit strides hold", distinct[v]);
             let mut slot = usize::MAX; // the current distinct row's rank in the column
             let mut last_row = u32::MAX;
             for &(row, k) in &order[start[v]..start[v + 1]] {
@@ -202,19 +203,20 @@ impl Plan {
                     last_row = row;
                     for c in 0..3 {
                         for r in 0..3 {
-                            row_idx[base + c * stride + 3 * slot + r] = 3 * row as usize + r;
+                            row_idx[base + c * stride + 3 * slot + r] = 3 * row + r as u32;
                         }
                     }
                 }
                 if (k as usize) < keys.len() {
                     targets[k as usize] = (base + 3 * slot) as u32;
-                    strides[k as usize] = stride as u32;
+                    strides[k as usize] = stride as u16;
                 }
             }
         }
         self.keys = keys;
         self.targets = targets;
         self.strides = strides;
+        let col_ptr = col_ptr.into_iter().map(|c| c as u32).collect();
         self.symbolic = Some(SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx));
     }
 }
@@ -233,7 +235,7 @@ mod tests {
             .collect()
     }
 
-    fn same(a: &SparseColMat<usize, f64>, b: &SparseColMat<usize, f64>) -> bool {
+    fn same(a: &SparseColMat<u32, f64>, b: &SparseColMat<u32, f64>) -> bool {
         a.symbolic().col_ptr() == b.symbolic().col_ptr()
             && a.symbolic().row_idx() == b.symbolic().row_idx()
             && a.val().iter().zip(b.val()).all(|(x, y)| x.to_bits() == y.to_bits() || (*x == 0.0 && *y == 0.0))

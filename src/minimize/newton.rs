@@ -11,7 +11,7 @@ use crate::sparse_cholesky::Cholesky;
 
 /// Factorizes `h + mu I` starting from `mu` and raising it tenfold (from
 /// `mu_min`) until the factorization succeeds; returns the shift used.
-pub(crate) fn factor_shifted(p: &Problem, chol: &mut Cholesky, h: &mut faer::sparse::SparseColMat<usize, f64>, mu: f64, mu_min: f64, x: &[f64]) -> Option<f64> {
+pub(crate) fn factor_shifted(p: &Problem, chol: &mut Cholesky, h: &mut faer::sparse::SparseColMat<u32, f64>, mu: f64, mu_min: f64, x: &[f64]) -> Option<f64> {
     let mut mu = mu;
     for _ in 0..60 {
         p.count_factorization();
@@ -24,12 +24,12 @@ pub(crate) fn factor_shifted(p: &Problem, chol: &mut Cholesky, h: &mut faer::spa
 }
 
 /// Mean absolute diagonal of a Hessian (its stiffness scale).
-pub fn diagonal_scale(h: &faer::sparse::SparseColMat<usize, f64>) -> f64 {
+pub fn diagonal_scale(h: &faer::sparse::SparseColMat<u32, f64>) -> f64 {
     let (cp, ri, v) = (h.symbolic().col_ptr(), h.symbolic().row_idx(), h.val());
     let mut sum = 0.0;
     for c in 0..cp.len() - 1 {
-        for k in cp[c]..cp[c + 1] {
-            if ri[k] == c {
+        for k in cp[c] as usize..cp[c + 1] as usize {
+            if ri[k] as usize == c {
                 sum += v[k].abs();
             }
         }

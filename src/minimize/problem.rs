@@ -106,7 +106,7 @@ impl<'a> Problem<'a> {
 
     /// The assembled Hessian with held rows and columns replaced by the identity
     /// (shifts are applied by [`crate::sparse_cholesky::Cholesky::factor`]).
-    pub fn hessian(&self, x: &[f64]) -> SparseColMat<usize, f64> {
+    pub fn hessian(&self, x: &[f64]) -> SparseColMat<u32, f64> {
         self.model.assemble_hessian(x, Some(&self.free))
     }
 
