@@ -506,7 +506,7 @@ impl<'o> Runner<'o> {
                     // shrink where it struggles (set before the checkpoint)
                     self.state.h = if iterations <= 8 && easy {
                         (1.5 * h).min(max_step)
-                    } else if iterations > trial::MAX_ITERATIONS - 2 {
+                    } else if iterations > 25 {
                         (0.5 * h).max(min_step)
                     } else {
                         h

@@ -28,15 +28,12 @@ pub const TRAVEL_FLOOR: f64 = 0.5;
 /// than this many lattice spacings.
 pub const MAX_PREDICTED: f64 = 0.5;
 /// A trial that needs more Newton iterations than this did not follow its
-/// branch smoothly: it is stopped (`failed`) and the step shortened. From
-/// the tangent's prediction a trial on its branch converges in at most 9
-/// (108 of 109 at R = 100, R_h = 25; the one other took 21, just after a
-/// branch switch, where three trials before it went elsewhere in 24 to 28);
-/// a departing one was stopped after 4 to 20. A trial stopped this way that
-/// was only slow is tried again from a nearer anchor when its step is
-/// located ([`super::instability`]), so it does not end a branch by itself.
-/// At R = 290.7 an iteration costs 15 to 17 s: the 30 of before cost 500 s.
-pub const MAX_ITERATIONS: usize = 12;
+/// branch smoothly. (On-branch trials from the tangent's prediction converge
+/// in at most 9 at R = 100, R_h = 25, 108 of 109; a budget of 12 cut the
+/// quickstart from 19.1 to 15.3 s but broke a small-hole scene, whose
+/// contact-limited steps need more than 12 at any step size, and moved a
+/// symmetry breaking under displacement control by 0.8 %: not kept.)
+pub const MAX_ITERATIONS: usize = 30;
 
 /// How a trial step ended.
 #[derive(Copy, Clone, Debug, PartialEq, Eq)]
