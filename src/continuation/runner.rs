@@ -197,7 +197,7 @@ impl<'o> Runner<'o> {
         c.reach = reach;
         c.verdict = trial::verdict(c.report.status, c.moved, reach, c.saddle());
         self.out.log(&format!(
-            "  trial h = {h:.6e}: F = {:.6} z = {:.6} {} ({} it, {:.3} from the prediction, reach {:.3}, {:.2} s) lambda_min {:.4e} ({} Lanczos){}",
+            "  trial h = {h:.6e}: F = {:.6} z = {:.6} {} ({} it, {:.3} from the prediction, reach {:.3}, {:.2} s) lambda_min {:.4e} ({} Lanczos{}){}",
             c.force,
             c.z,
             c.verdict.key(),
@@ -207,6 +207,12 @@ impl<'o> Runner<'o> {
             t0.elapsed().as_secs_f64(),
             c.lambda(),
             c.stability.as_ref().map_or(0, |s| s.steps),
+            // a check whose Lanczos stopped short of its residual (near a
+            // singular Hessian its solves lose the soft mode) says so
+            match &c.stability {
+                Some(s) if !(s.residual <= 1e-6) => format!(", not converged: Ritz residual {:.1e}", s.residual),
+                _ => String::new(),
+            },
             if c.verdict == Verdict::Failed { format!(": {} ({})", c.report.status.key(), c.report.message) } else { String::new() }
         ));
         c

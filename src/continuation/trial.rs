@@ -20,10 +20,19 @@ use crate::stability::Stability;
 pub const REACH_RATIO: f64 = 0.5;
 /// ... or at least this many lattice spacings.
 pub const REACH_FLOOR: f64 = 0.1;
-/// A trial's minimization stops once it is this many reaches from its start.
-pub const TRAVEL_FACTOR: f64 = 4.0;
+/// A trial's minimization stops once it is this many reaches from its start
+/// (4 and 0.5 d before: the same curve to z = 0.8 at R = 100, R_h = 25, with
+/// 95 Newton iterations in departing trials instead of 112, 1.09x overall).
+/// A departing trial spends most of its iterations near its start: past the
+/// end of an asymmetric branch the prediction lies on the branch's unstable
+/// continuation, where the force has almost no component along the unstable
+/// mode, and the minimizer leaves only as round-off along it grows. (A push
+/// of 1e-3 d along the anchor's softest mode made those trials leave sooner
+/// but turned saddles the regula falsi uses into departures: the quickstart
+/// took 15-16 s instead of 12-13 and its d-cone moved by 3e-4; not kept.)
+pub const TRAVEL_FACTOR: f64 = 2.5;
 /// ... and it may always travel this many lattice spacings.
-pub const TRAVEL_FLOOR: f64 = 0.5;
+pub const TRAVEL_FLOOR: f64 = 0.25;
 /// A step is shortened so that its tangent predicts no vertex to move more
 /// than this many lattice spacings.
 pub const MAX_PREDICTED: f64 = 0.5;
