@@ -130,7 +130,7 @@ fn note_failure(found: &mut Vec<(f64, Candidate)>, h: f64, c: &Candidate) -> f64
         found.push((h, c.clone()));
     }
     if c.verdict == Verdict::Unstable {
-        c.lambda()
+        c.falsi_lambda()
     } else {
         f64::NAN
     }
@@ -167,7 +167,7 @@ impl Runner<'_> {
         // regula falsi on lambda_min with the Illinois rule: an end kept
         // twice in a row has its value halved
         let mut lam_lo = lo.lambda;
-        let mut lam_hi = fails[0].c.lambda();
+        let mut lam_hi = fails[0].c.falsi_lambda();
         let mut kept: i8 = 0;
         while fails[0].h - lo.h > tol && trials < MAX_TRIALS {
             let (h_hi, w) = (fails[0].h, fails[0].h - lo.h);
@@ -184,7 +184,7 @@ impl Runner<'_> {
                 fails.insert(0, Failure { h, c, from: lo.h });
                 continue;
             }
-            lam_lo = c.lambda();
+            lam_lo = c.falsi_lambda();
             if kept == -1 {
                 lam_hi *= 0.5;
             }
@@ -213,8 +213,8 @@ impl Runner<'_> {
                 if fails.is_empty() {
                     return Located::Continues(r, events);
                 }
-                lam_lo = r.lambda();
-                lam_hi = fails[0].c.lambda();
+                lam_lo = r.falsi_lambda();
+                lam_hi = fails[0].c.falsi_lambda();
                 kept = 0;
                 lo = advance_to(&mut lambdas, &mut lo_cand, hf, r);
             }

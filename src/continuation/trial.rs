@@ -110,6 +110,16 @@ impl Candidate {
     pub fn lambda(&self) -> f64 {
         self.stability.as_ref().map_or(f64::NAN, |s| s.lambda_min)
     }
+    /// lambda_min for the regula falsi of a bracket: NaN (bisection) where the
+    /// check's Lanczos did not converge. At the paper's sheet, beside a
+    /// bracketed symmetry breaking (lambda_min 1e-10, the Hessian singular to
+    /// round-off), one check stopped at 60 steps with lambda_min 2.3e-4 where
+    /// its neighbours had 1e-10 and -9e-8; the regula falsi then crawled at
+    /// 2 % of the bracket a trial (2 minutes each) while the Illinois rule
+    /// halved the bad value.
+    pub fn falsi_lambda(&self) -> f64 {
+        self.stability.as_ref().filter(|s| s.residual <= 1e-6).map_or(f64::NAN, |s| s.lambda_min)
+    }
     pub fn mode(&self) -> Option<&[f64]> {
         self.stability.as_ref().map(|s| s.mode.as_slice()).filter(|m| !m.is_empty())
     }
