@@ -235,8 +235,12 @@ pub fn analyze_reusing(p: &Problem, x: &[f64], all: bool, chol: Cholesky) -> Res
                 return Err(format!("the Hessian did not become positive definite with shifts up to {shift:e}"));
             }
         }
+        drop(h);
         return Ok(definite(p, x, n, steps, chol, shift, all, lambda_rotation, &r, &proj_free, &proj_rot));
     }
+    // the Hessian is not needed past its factor: at the paper's sheet it is
+    // about 300 MB, as much as the Lanczos basis of 60 steps built next
+    drop(h);
     Ok(definite(p, x, n, steps, chol, 0.0, all, lambda_rotation, &r, &proj_free, &proj_rot))
 }
 
