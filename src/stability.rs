@@ -53,6 +53,12 @@ impl Stability {
     pub fn is_saddle(&self, tol: f64) -> bool {
         self.lambda_min < -tol
     }
+    /// True when the Ritz residual of `lambda_min`'s eigenpair is at most
+    /// [`TRUSTED_RESIDUAL`]: its value can be used (a stalled Lanczos reports
+    /// some other eigenvalue of the soft cluster).
+    pub fn converged(&self) -> bool {
+        self.residual <= TRUSTED_RESIDUAL
+    }
 }
 
 /// The rigid rotation about z on the free coordinates, unit norm.
@@ -82,6 +88,9 @@ enum Wanted {
 
 /// Relative Ritz residual `|op v - theta v| / |theta|` at which Lanczos stops.
 const RESIDUAL: f64 = 1e-9;
+/// The Ritz residual below which an eigenpair is trusted (a saddle's mode
+/// confirmed, a value fed to the bracketing).
+pub const TRUSTED_RESIDUAL: f64 = 1e-6;
 
 /// One eigenpair of a symmetric operator on the range of `project`
 /// (Lanczos with full reorthogonalization from a fixed random start),
@@ -206,7 +215,7 @@ pub fn analyze_reusing(p: &Problem, x: &[f64], all: bool, chol: Cholesky) -> Res
                 let (theta, mode, k, residual) = lanczos(n, steps, &op_rot, &proj_rot, Wanted::MostNegative);
                 let mut hv = vec![0.0; n];
                 p.hvp(x, &mode, &mut hv);
-                let confirmed = theta < 0.0 && residual <= 1e-6 && dot(&mode, &hv) < 0.0 && 1.0 / theta < -1e-8;
+                let confirmed = theta < 0.0 && residual <= TRUSTED_RESIDUAL && dot(&mode, &hv) < 0.0 && 1.0 / theta < -1e-8;
                 confirmed.then(|| {
                     let lambda_min_all = if all {
                         let t = lanczos(n, steps, &op, &proj_free, Wanted::MostNegative).0;
@@ -238,8 +247,8 @@ pub fn analyze_reusing(p: &Problem, x: &[f64], all: bool, chol: Cholesky) -> Res
         drop(h);
         return Ok(definite(p, x, n, steps, chol, shift, all, lambda_rotation, &r, &proj_free, &proj_rot));
     }
-    // the Hessian is not needed past its factor: at the paper's sheet it is
-    // about 300 MB, as much as the Lanczos basis of 60 steps built next
+    // the Hessian is not needed past its factor: free it before the Lanczos
+    // basis (up to 60 vectors of n values) is built
     drop(h);
     Ok(definite(p, x, n, steps, chol, 0.0, all, lambda_rotation, &r, &proj_free, &proj_rot))
 }

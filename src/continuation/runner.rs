@@ -210,7 +210,7 @@ impl<'o> Runner<'o> {
             // a check whose Lanczos stopped short of its residual (near a
             // singular Hessian its solves lose the soft mode) says so
             match &c.stability {
-                Some(s) if !(s.residual <= 1e-6) => format!(", not converged: Ritz residual {:.1e}", s.residual),
+                Some(s) if !s.converged() => format!(", not converged: Ritz residual {:.1e}", s.residual),
                 _ => String::new(),
             },
             if c.verdict == Verdict::Failed { format!(": {} ({})", c.report.status.key(), c.report.message) } else { String::new() }

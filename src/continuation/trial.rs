@@ -118,7 +118,7 @@ impl Candidate {
     /// 2 % of the bracket a trial (2 minutes each) while the Illinois rule
     /// halved the bad value.
     pub fn falsi_lambda(&self) -> f64 {
-        self.stability.as_ref().filter(|s| s.residual <= 1e-6).map_or(f64::NAN, |s| s.lambda_min)
+        self.stability.as_ref().filter(|s| s.converged()).map_or(f64::NAN, |s| s.lambda_min)
     }
     pub fn mode(&self) -> Option<&[f64]> {
         self.stability.as_ref().map(|s| s.mode.as_slice()).filter(|m| !m.is_empty())
