@@ -58,7 +58,9 @@ pub enum Located {
 }
 
 /// How an end was located: trials taken, and lambda_min along the branch
-/// (h from the current point, lambda), the last entry at the bracket's `lo`.
+/// (h from the current point, lambda; NaN where the check's Lanczos did not
+/// converge, see [`Candidate::falsi_lambda`]), the last entry at the
+/// bracket's `lo`.
 pub struct Search {
     pub trials: usize,
     pub lambdas: Vec<(f64, f64)>,
@@ -73,16 +75,16 @@ pub struct Search {
 impl Search {
     /// Does lambda_min fall to zero within the bracket, as at a fold (like
     /// the square root of the distance) or a crossing (linearly)? From the
-    /// last two points: the extrapolation of lambda^2 to the bracket's far
-    /// end must lose at least half of it. Where a contact leaves its WCA
-    /// cutoff instead, lambda_min jumps from a finite value to below zero.
+    /// last two points with a known lambda_min: the extrapolation of
+    /// lambda^2 to the bracket's far end must lose at least half of it.
+    /// Where a contact leaves its WCA cutoff instead, lambda_min jumps from a
+    /// finite value to below zero.
     pub fn continuous(&self) -> bool {
-        let n = self.lambdas.len();
-        if n < 2 {
+        let mut known = self.lambdas.iter().rev().filter(|(_, l)| l.is_finite());
+        let (Some(&(h1, l1)), Some(&(h0, l0))) = (known.next(), known.next()) else {
             return true;
-        }
-        let ((h0, l0), (h1, l1)) = (self.lambdas[n - 2], self.lambdas[n - 1]);
-        if !(l0.is_finite() && l1.is_finite()) || h1 <= h0 {
+        };
+        if h1 <= h0 {
             return true;
         }
         let slope = (l1 * l1 - l0 * l0) / (h1 - h0);
@@ -138,7 +140,7 @@ fn note_failure(found: &mut Vec<(f64, Candidate)>, h: f64, c: &Candidate) -> f64
 
 /// The bracket's `lo` moves to the trial `c` at `h`.
 fn advance_to(lambdas: &mut Vec<(f64, f64)>, lo_cand: &mut Option<Candidate>, h: f64, c: Candidate) -> Anchor {
-    lambdas.push((h, c.lambda()));
+    lambdas.push((h, c.falsi_lambda()));
     let a = anchor(h, &c);
     *lo_cand = Some(c);
     a
