@@ -52,7 +52,7 @@ fn main() -> anyhow::Result<()> {
                 let t0 = std::time::Instant::now();
                 let (st, mut chol) = dcone::stability::analyze_factored(&p, &state.x, false).map_err(|e| anyhow::anyhow!(e))?;
                 let t1 = t0.elapsed().as_secs_f64();
-                state.tangent = tangent(&p, &mut chol, st.shift, &state.x, &target);
+                state.tangent = tangent(&p, &mut chol, st.shift, &state.x, &target, st.is_neutral().then_some(st.mode.as_slice()));
                 println!("stability {:.2} s (lambda_min {:.4e}, shift {:e}, {} Lanczos steps), tangent {:.2} s", t1, st.lambda_min, st.shift, st.steps, t0.elapsed().as_secs_f64() - t1);
             }
             _ => {}

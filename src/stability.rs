@@ -48,10 +48,24 @@ pub struct Stability {
     pub mode: Vec<f64>,
 }
 
+/// Eigenvalues within this of zero are zero to the Hessian's round-off: a
+/// sparse factorization of a Hessian whose spectrum reaches 1e7 (R = 100
+/// and the paper's sheet) resolves an eigenvalue to about `eps |H|` = 2e-9,
+/// so a state is a saddle only below `-SADDLE_TOLERANCE`, and a mode with
+/// `|lambda| <` this is neutral ([`Stability::is_neutral`]).
+pub const SADDLE_TOLERANCE: f64 = 1e-8;
+
 impl Stability {
     /// True when an eigenvalue orthogonal to the rotation is negative beyond `tol`.
     pub fn is_saddle(&self, tol: f64) -> bool {
         self.lambda_min < -tol
+    }
+    /// True when the lowest eigenpair is trusted and its eigenvalue is zero
+    /// to round-off (`|lambda_min| < SADDLE_TOLERANCE`): a numerically
+    /// neutral mode, which the tangent and the next trial's Newton steps
+    /// leave alone ([`crate::minimize::neutral`]).
+    pub fn is_neutral(&self) -> bool {
+        self.converged() && self.lambda_min.abs() < SADDLE_TOLERANCE && !self.mode.is_empty()
     }
     /// True when the Ritz residual of `lambda_min`'s eigenpair is at most
     /// [`TRUSTED_RESIDUAL`]: its value can be used (a stalled Lanczos reports
@@ -215,7 +229,7 @@ pub fn analyze_reusing(p: &Problem, x: &[f64], all: bool, chol: Cholesky) -> Res
                 let (theta, mode, k, residual) = lanczos(n, steps, &op_rot, &proj_rot, Wanted::MostNegative);
                 let mut hv = vec![0.0; n];
                 p.hvp(x, &mode, &mut hv);
-                let confirmed = theta < 0.0 && residual <= TRUSTED_RESIDUAL && dot(&mode, &hv) < 0.0 && 1.0 / theta < -1e-8;
+                let confirmed = theta < 0.0 && residual <= TRUSTED_RESIDUAL && dot(&mode, &hv) < 0.0 && 1.0 / theta < -SADDLE_TOLERANCE;
                 confirmed.then(|| {
                     let lambda_min_all = if all {
                         let t = lanczos(n, steps, &op, &proj_free, Wanted::MostNegative).0;
@@ -230,6 +244,21 @@ pub fn analyze_reusing(p: &Problem, x: &[f64], all: bool, chol: Cholesky) -> Res
             if let Some(stability) = found {
                 chol.tag = Some(crate::sparse_cholesky::fingerprint(x, &p.free));
                 return Ok((stability, chol));
+            }
+        }
+        // not a saddle beyond the tolerance, but singular to round-off (a
+        // near-symmetry of the lattice, the crossing of a symmetry breaking):
+        // a shift just above the tolerance makes it definite and keeps
+        // 1/(lambda + s) far from the next eigenvalues, where the schedule
+        // below (from 1e-6 diag, about 2 on the paper's sheet) squeezed them
+        // together: there such checks stopped at 60 Lanczos steps and
+        // reported the next eigenvalue, 2.3e-4 for 1e-10
+        let small = 10.0 * SADDLE_TOLERANCE;
+        if small < 1e-6 * diag {
+            p.count_factorization();
+            if chol.factor(&mut h, small, x) {
+                drop(h);
+                return Ok(definite(p, x, n, steps, chol, small, all, lambda_rotation, &r, &proj_free, &proj_rot));
             }
         }
         // 1e-6 diag * 4^15 = 1.07e3 diag: a bounded schedule

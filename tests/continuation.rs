@@ -244,7 +244,7 @@ fn tangent_against_differences(case: &str, scene: &Scene) {
         let p = problem(&model, &settings, &at);
         let (st, mut chol) = dcone::stability::analyze_factored(&p, &eq.x, false).unwrap();
         eprintln!("{case}, {name}: stability shift {:e}, lambda_min {:e}, lambda_rotation {:e}", st.shift, st.lambda_min, st.lambda_rotation);
-        let t = tangent(&p, &mut chol, st.shift, &eq.x, &at).expect("a tangent");
+        let t = tangent(&p, &mut chol, st.shift, &eq.x, &at, None).expect("a tangent");
         drop(p);
         let plus = solve(&mut model, &settings, &eq.x, shifted(dh));
         let minus = solve(&mut model, &settings, &eq.x, shifted(-dh));

@@ -283,3 +283,74 @@ fn a_sheet_pulled_through_the_hole_is_reported() {
     assert_eq!(r.status, Termination::Converged, "{r:?}");
     assert!(!model.fell_through(&x));
 }
+
+/// A neutral mode handed to Newton (`Minimizer::neutral`) is kept while it
+/// is neutral and left alone, and one that is not neutral is dropped. On a
+/// sheet over the smooth ring with the tip on the axis, the rotation about z
+/// is an exact symmetry: its eigenvalue is zero to round-off. Fitted to the
+/// Hessian's factor it stays active (one inverse iteration keeps it on the
+/// rotation); a stiff mode (the uniform lift) is dropped. Newton and
+/// newton-pcg handed the rotation converge from a perturbed start to the
+/// same energy and the same turn as without it (the symmetry makes the
+/// gradient's component along it vanish, so leaving it alone changes
+/// nothing here); handed the stiff mode they take exactly their own steps.
+/// (The mode that needs it, the paper wrinkle's orientation at 1e-10 with a
+/// gradient along it, is measured in `benches/results/scale/`.)
+#[test]
+fn newton_keeps_a_neutral_mode_and_drops_a_stiff_one() {
+    use dcone::minimize::neutral::Neutral;
+    use dcone::minimize::problem::dot;
+    use dcone::stability::{rotation_mode, SADDLE_TOLERANCE};
+    let mut sc = scene_with_hole("radius = 6.0", "[initial]\nnoise = 0.01\n[load]\nforce = 100.0\n", 3.0);
+    sc.hole.as_mut().unwrap().model = dcone::scene::HoleModel::Smooth;
+    let (model, x0) = generated(&sc);
+    let params = Params { ftol: 1e-7, ..Default::default() };
+    let (xs, rs) = run(&model, Method::Newton, TipMode::Axis, x0, &params);
+    assert_eq!(rs.status, Termination::Converged, "{rs:?}");
+    let p = Problem::new(&model, TipMode::Axis);
+    let r = rotation_mode(&p, &xs);
+    let mut hr = vec![0.0; r.len()];
+    p.hvp(&xs, &r, &mut hr);
+    let lambda_r = dot(&r, &hr);
+    println!("rotation's Rayleigh quotient at the minimum: {lambda_r:e}");
+    assert!(lambda_r.abs() < SADDLE_TOLERANCE, "the smooth ring's rotation is not neutral: {lambda_r:e}");
+    let mut stiff = vec![0.0; r.len()];
+    stiff.iter_mut().skip(2).step_by(3).for_each(|v| *v = 1.0);
+    p.project(&mut stiff);
+    let n = dot(&stiff, &stiff).sqrt();
+    stiff.iter_mut().for_each(|v| *v /= n);
+    // fitted to the factor of the Hessian at the minimum
+    let mut h = p.hessian(&xs);
+    let mut chol = dcone::sparse_cholesky::Cholesky::default();
+    assert!(chol.factor(&mut h, 1e-7, &xs));
+    let mut kept = Neutral::new(r.clone());
+    kept.refresh(&p, &xs, &mut chol);
+    let mut dropped = Neutral::new(stiff.clone());
+    dropped.refresh(&p, &xs, &mut chol);
+    assert!(kept.active() && !dropped.active(), "rotation kept {}, lift dropped {}", kept.active(), !dropped.active());
+    let mut d = r.clone();
+    kept.deflate(&mut d);
+    assert!(dot(&d, &d).sqrt() < 1e-6, "the deflated rotation keeps {:e}", dot(&d, &d).sqrt());
+    // a start off the minimum: a smooth out-of-plane bump
+    let start: Vec<f64> = xs.chunks_exact(3).flat_map(|c| [c[0], c[1], c[2] + 0.02 * (0.7 * c[0]).sin() * (0.4 * c[1]).cos()]).collect();
+    for method in [Method::Newton, Method::NewtonPcg] {
+        let solve = |mode: Option<&Vec<f64>>| {
+            let mut m = method.build();
+            if let Some(v) = mode {
+                m.neutral(v.clone());
+            }
+            minimize(&p, m.as_mut(), start.clone(), &params, &mut |_| {})
+        };
+        let (xn, rn) = solve(Some(&r));
+        let (xf, rf) = solve(None);
+        let (xt, rt) = solve(Some(&stiff));
+        let turned = |x: &[f64]| dot(&x.iter().zip(&start).map(|(a, b)| a - b).collect::<Vec<f64>>(), &r);
+        println!("{}: neutral {} it, turned {:.3e}; none {} it, turned {:.3e}; stiff {} it", method.key(), rn.iterations, turned(&xn), rf.iterations, turned(&xf), rt.iterations);
+        assert_eq!(rn.status, Termination::Converged, "{}: {rn:?}", method.key());
+        assert_honest(method.key(), &model, TipMode::Axis, &xn, &rn, params.ftol);
+        assert!((rn.energy - rs.energy).abs() < 1e-10 * rs.energy.abs(), "{}: E {} vs {}", method.key(), rn.energy, rs.energy);
+        assert!((turned(&xn) - turned(&xf)).abs() < 1e-10, "{}: turned by {:e} against {:e}", method.key(), turned(&xn), turned(&xf));
+        assert_eq!(xt, xf, "{}: a stiff mode was not dropped", method.key());
+        assert_eq!(rt.iterations, rf.iterations);
+    }
+}

@@ -91,7 +91,7 @@ pub fn run(a: MinimizeArgs) -> anyhow::Result<()> {
     let converged = report.status == crate::minimize::Termination::Converged;
     let kind = match &stab {
         _ if !converged => "unknown",
-        Some(s) if s.is_saddle(1e-8) => "saddle",
+        Some(s) if s.is_saddle(crate::stability::SADDLE_TOLERANCE) => "saddle",
         Some(_) => "minimum",
         None => "unknown",
     };

@@ -93,6 +93,24 @@ impl Search {
     }
 }
 
+impl Search {
+    /// Where lambda_min reaches zero (h from the current point, as in
+    /// `lambdas`): linear between the last converged value above zero and
+    /// the next one at or below it, the bracket's `hi` (`hi_lambda`, NaN
+    /// when unknown) included. A state counts as a saddle only below
+    /// `-SADDLE_TOLERANCE`, so the bracket closes where lambda_min reaches
+    /// -1e-8, not 0: on the paper's sheet (lambda_min = -1.11e-4 (z - z0))
+    /// that is 9e-5 sigma past the crossing. None without such a pair.
+    pub fn lambda_zero(&self, hi_lambda: f64) -> Option<f64> {
+        let mut pts: Vec<(f64, f64)> = self.lambdas.iter().copied().chain(std::iter::once((self.h_hi, hi_lambda))).filter(|(h, l)| h.is_finite() && l.is_finite()).collect();
+        pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let i = pts.iter().rposition(|&(_, l)| l > 0.0)?;
+        let &(h1, l1) = pts.get(i + 1)?;
+        let (h0, l0) = pts[i];
+        Some(h0 + l0 * (h1 - h0) / (l0 - l1))
+    }
+}
+
 struct Failure {
     h: f64,
     c: Candidate,
@@ -322,16 +340,25 @@ impl Runner<'_> {
             bisections: search.trials,
             branch: "none".into(),
         };
+        // a crossing (not a fold's square root): where lambda_min is zero, in the control
+        let h_lo = search.lambdas.last().map_or(f64::NAN, |p| p.0);
+        let zero = if continuous && mechanism != "fold" { search.lambda_zero(if on_branch { hi.falsi_lambda() } else { f64::NAN }) } else { None };
+        let lambda_zero = zero.map(|h| match self.spec.control {
+            Control::Force => ("force_lambda_zero", lo_row.force + self.state.direction * (h - h_lo)),
+            _ => ("z_lambda_zero", lo_row.z + self.state.direction * (h - h_lo)),
+        });
+        let lambda_zero = lambda_zero.filter(|(_, v)| v.is_finite() && self.spec.control != Control::Arclength);
         let step = self.state.rows.len();
         self.out.log(&format!(
-            "  the branch {} ends between F = {} z = {} (lambda_min {:.4e}) and F = {f_hi} z = {z_hi} ({}, lambda_min {:.4e}): {mechanism} (overlap {overlap:.3}), wavenumber {wavenumber}, {} trials",
+            "  the branch {} ends between F = {} z = {} (lambda_min {:.4e}) and F = {f_hi} z = {z_hi} ({}, lambda_min {:.4e}): {mechanism} (overlap {overlap:.3}), wavenumber {wavenumber}, {} trials{}",
             self.state.branch,
             lo_row.force,
             lo_row.z,
             lo_row.lambda_min,
             hi.verdict.key(),
             hi.lambda(),
-            search.trials
+            search.trials,
+            lambda_zero.map_or(String::new(), |(k, v)| format!("; lambda_min = 0 at {} = {v}", &k[..k.find('_').unwrap_or(0)]))
         ));
         // where the sheet snaps to: displacement control stands in for the hyperplane of arclength
         let target = match hi.target {
@@ -354,6 +381,10 @@ impl Runner<'_> {
                 .with("asymmetry_after", switched.spectrum.asymmetry())
                 .with("wavenumber_after", switched.spectrum.wavenumber())
                 .with("mode_snapshot", "symmetry_breaking_mode.snapshot.json");
+            let ev = match lambda_zero {
+                Some((k, v)) => ev.with(k, v),
+                None => ev,
+            };
             self.state.symmetry_breaking = Some(crit);
             return self.accept(switched, vec![ev]);
         }
@@ -414,7 +445,11 @@ impl Runner<'_> {
             }
         };
         crit.branch = far.branch.clone();
-        let mut ev = event_of(&crit, step)
+        let mut ev = event_of(&crit, step);
+        if let Some((k, v)) = lambda_zero.filter(|_| crit.kind == "bifurcation") {
+            ev = ev.with(k, v);
+        }
+        let mut ev = ev
             .with("continuous", continuous)
             .with("stretch_before", lo_row.stretch)
             .with("bend_before", lo_row.bend)
@@ -683,5 +718,27 @@ impl Runner<'_> {
         };
         self.out.log(&format!("  limit point of F(z): F = {} z = {} ({trials} trials)", crit.force, crit.z));
         Some((best, crit))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Search;
+
+    fn search(lambdas: &[(f64, f64)], h_hi: f64) -> Search {
+        Search { trials: 0, lambdas: lambdas.to_vec(), h_hi, tangent: None }
+    }
+
+    #[test]
+    fn lambda_zero_interpolates_the_crossing_inside_the_tolerance_band() {
+        // lambda = 1e-8 (1.5 - h): zero at h = 1.5, the unconverged (NaN) value skipped
+        let s = search(&[(-1.0, 2.5e-8), (0.0, 1.5e-8), (1.0, 5e-9), (1.2, f64::NAN), (1.7, -2e-9)], 2.5);
+        assert!((s.lambda_zero(-1e-8).unwrap() - 1.5).abs() < 1e-12);
+        // only the bracket's hi below zero
+        let s = search(&[(0.0, 1.5e-8), (1.0, 5e-9)], 2.5);
+        assert!((s.lambda_zero(-1e-8).unwrap() - 1.5).abs() < 1e-12);
+        // nothing at or below zero known, or nothing above it
+        assert!(s.lambda_zero(f64::NAN).is_none());
+        assert!(search(&[(0.0, -1e-9)], 1.0).lambda_zero(-2e-8).is_none());
     }
 }

@@ -147,15 +147,16 @@ impl<'o> Runner<'o> {
             match analyze_reusing(&p, &s.x, false, chol) {
                 Ok((st, mut chol)) => {
                     let tz = 3 * self.model.tip() + 2;
+                    let neutral = st.is_neutral().then_some(st.mode.as_slice());
                     match target {
                         Target::Force(_) => {
-                            tangent = super::solve::tangent(&p, &mut chol, st.shift, &s.x, &target);
+                            tangent = super::solve::tangent(&p, &mut chol, st.shift, &s.x, &target, neutral);
                             slope = tangent.as_ref().map_or(f64::NAN, |t| -1.0 / t[tz]);
                         }
                         _ => {
                             // the z-controlled tangent dx/dz: the predictor of
                             // displacement control, and dF/dz = -(H t)_tip,z
-                            let t = super::solve::tangent(&p, &mut chol, st.shift, &s.x, &Target::Displacement(s.z));
+                            let t = super::solve::tangent(&p, &mut chol, st.shift, &s.x, &Target::Displacement(s.z), neutral);
                             if let Some(t) = &t {
                                 let mut ht = vec![0.0; t.len()];
                                 self.model.hvp(&s.x, t, &mut ht);
@@ -193,11 +194,15 @@ impl<'o> Runner<'o> {
         let reach = trial::reach(predicted, self.d);
         let branch = self.state.branch.clone();
         let t0 = std::time::Instant::now();
+        // a neutral mode at the anchor: the trial's Newton steps leave it alone
+        let neutral = from.mode.as_ref().filter(|_| from.lambda.abs() < crate::stability::SADDLE_TOLERANCE);
+        *self.settings.neutral.borrow_mut() = neutral.cloned();
         let mut c = self.evaluate(&start, target, &branch, Some(trial::travel(reach, self.d)));
+        *self.settings.neutral.borrow_mut() = None;
         c.reach = reach;
         c.verdict = trial::verdict(c.report.status, c.moved, reach, c.saddle());
         self.out.log(&format!(
-            "  trial h = {h:.6e}: F = {:.6} z = {:.6} {} ({} it, {:.3} from the prediction, reach {:.3}, {:.2} s) lambda_min {:.4e} ({} Lanczos{}){}",
+            "  trial h = {h:.6e}: F = {:.6} z = {:.6} {} ({} it, {:.3} from the prediction, reach {:.3}, {:.2} s) lambda_min {:.4e} ({} Lanczos{}){}{}",
             c.force,
             c.z,
             c.verdict.key(),
@@ -213,6 +218,7 @@ impl<'o> Runner<'o> {
                 Some(s) if !s.converged() => format!(", not converged: Ritz residual {:.1e}", s.residual),
                 _ => String::new(),
             },
+            if neutral.is_some() { format!(", the anchor's neutral mode (lambda_min {:.1e}) left alone", from.lambda) } else { String::new() },
             if c.verdict == Verdict::Failed { format!(": {} ({})", c.report.status.key(), c.report.message) } else { String::new() }
         ));
         c
@@ -351,7 +357,7 @@ impl<'o> Runner<'o> {
             iterations: c.report.iterations,
             lambda_min: c.lambda(),
             status: match &c.stability {
-                Some(s) if s.is_saddle(1e-8) => "saddle",
+                Some(s) if s.is_saddle(crate::stability::SADDLE_TOLERANCE) => "saddle",
                 Some(_) => "minimum",
                 None => "converged",
             }

@@ -33,6 +33,11 @@ pub struct Settings {
     /// factor). At a checkpoint it is kept only when it is the check's
     /// factor at the current state (see `Runner::checkpoint`).
     pub factor: std::cell::RefCell<Option<crate::sparse_cholesky::Cholesky>>,
+    /// A numerically neutral mode of the anchor a trial steps from (its
+    /// check's eigenvector where `|lambda_min|` is within the saddle
+    /// tolerance), handed to that trial's minimizer, which leaves it alone
+    /// ([`crate::minimize::neutral`]); set by `Runner::trial` for one solve.
+    pub neutral: std::cell::RefCell<Option<Vec<f64>>>,
 }
 
 pub struct Solved {
@@ -88,6 +93,9 @@ pub fn solve_observed(model: &mut Model, s: &Settings, start: &[f64], target: Ta
             if let Some(f) = s.factor.borrow_mut().take() {
                 m.warm(f);
             }
+            if let Some(v) = s.neutral.borrow_mut().take() {
+                m.neutral(v);
+            }
             let r = minimize(&p, m.as_mut(), x, &s.params, observer);
             if let Some(f) = m.take_factor() {
                 *s.factor.borrow_mut() = Some(f);
@@ -118,6 +126,7 @@ impl Settings {
             },
             z_tip0: model.mesh.positions[3 * model.tip() + 2],
             factor: Default::default(),
+            neutral: Default::default(),
         }
     }
 }
@@ -178,10 +187,15 @@ pub fn descend_along(model: &mut Model, target: &Target, x: &[f64], v: &[f64], s
 /// (the Hessian is indefinite only along the near-symmetry of rotation about
 /// z, as on the quickstart branch) it preconditions conjugate gradients on
 /// the complement of that rotation; with an `L D L^T` factor (an indefinite
-/// Hessian, [`crate::stability::analyze_reusing`]) it solves directly. `None` under arclength control (whose
+/// Hessian, [`crate::stability::analyze_reusing`]) it solves directly. With
+/// `neutral`, the check's eigenvector of a numerically neutral eigenvalue
+/// ([`crate::stability::Stability::is_neutral`]), the tangent is taken on its
+/// complement: its component along it is the round-off of `1/lambda`
+/// (on the paper's wrinkled branch it put the prediction 0.05 to 0.24 sigma
+/// off). `None` under arclength control (whose
 /// predictor is the secant), or when CG meets negative curvature or does not
 /// converge.
-pub fn tangent(p: &Problem, chol: &mut crate::sparse_cholesky::Cholesky, shift: f64, x: &[f64], target: &Target) -> Option<Vec<f64>> {
+pub fn tangent(p: &Problem, chol: &mut crate::sparse_cholesky::Cholesky, shift: f64, x: &[f64], target: &Target, neutral: Option<&[f64]>) -> Option<Vec<f64>> {
     use crate::minimize::problem::{dot, norm};
     let model = p.model;
     let tz = 3 * model.tip() + 2;
@@ -201,7 +215,7 @@ pub fn tangent(p: &Problem, chol: &mut crate::sparse_cholesky::Cholesky, shift: 
     let rotation = (shift > 0.0).then(|| crate::stability::rotation_mode(p, x));
     let project = |v: &mut [f64]| {
         p.project(v);
-        if let Some(r) = &rotation {
+        for r in rotation.iter().map(Vec::as_slice).chain(neutral) {
             let c = dot(v, r);
             v.iter_mut().zip(r).for_each(|(vi, ri)| *vi -= c * ri);
         }

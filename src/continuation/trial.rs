@@ -105,7 +105,7 @@ impl Candidate {
         self.report.status == Termination::Converged
     }
     pub fn saddle(&self) -> bool {
-        self.stability.as_ref().is_some_and(|s| s.is_saddle(1e-8))
+        self.stability.as_ref().is_some_and(|s| s.is_saddle(crate::stability::SADDLE_TOLERANCE))
     }
     pub fn lambda(&self) -> f64 {
         self.stability.as_ref().map_or(f64::NAN, |s| s.lambda_min)

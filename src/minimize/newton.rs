@@ -6,6 +6,7 @@
 //! direction); the step is capped in displacement and backtracked on the
 //! energy, judged by the force once energy changes are round-off.
 use super::driver::{Minimizer, State, Step, Termination};
+use super::neutral::Neutral;
 use super::problem::{axpy, dot, max_force, max_step, norm, Problem};
 use crate::sparse_cholesky::Cholesky;
 
@@ -183,11 +184,13 @@ pub struct Newton {
     /// whose last step was full and, if it was a chord step, contracted the
     /// force by [`CHORD_CONTRACTION`]: the next step may reuse it.
     reuse: bool,
+    /// A neutral mode the steps leave alone ([`super::neutral`]), fitted to each factor.
+    neutral: Option<Neutral>,
 }
 
 impl Default for Newton {
     fn default() -> Self {
-        Newton { mu: 0.0, max_displacement: 0.5, cholesky: Cholesky::default(), failures: 0, full_steps: 0, stall: StallWatch::default(), reuse: false }
+        Newton { mu: 0.0, max_displacement: 0.5, cholesky: Cholesky::default(), failures: 0, full_steps: 0, stall: StallWatch::default(), reuse: false, neutral: None }
     }
 }
 
@@ -195,6 +198,15 @@ impl Default for Newton {
 /// force by at least this factor for the next step to reuse the factor again;
 /// Newton's own steps near convergence cut it by far more.
 pub const CHORD_CONTRACTION: f64 = 0.25;
+
+impl Newton {
+    /// The step without its component along the neutral mode, if one is held.
+    fn deflate(&self, d: &mut [f64]) {
+        if let Some(nm) = &self.neutral {
+            nm.deflate(d);
+        }
+    }
+}
 
 impl Minimizer for Newton {
     fn name(&self) -> &'static str {
@@ -208,6 +220,10 @@ impl Minimizer for Newton {
 
     fn take_factor(&mut self) -> Option<Cholesky> {
         Some(std::mem::take(&mut self.cholesky))
+    }
+
+    fn neutral(&mut self, mode: Vec<f64>) {
+        self.neutral = Some(Neutral::new(mode));
     }
 
     fn step(&mut self, p: &Problem, s: &mut State) -> Step {
@@ -228,8 +244,14 @@ impl Minimizer for Newton {
         self.cholesky.tag = None;
         let mut d: Vec<f64> = s.g.iter().map(|v| -v).collect();
         if chord {
+            if s.iteration == 0 {
+                if let Some(nm) = self.neutral.as_mut() {
+                    nm.refresh(p, &s.x, &mut self.cholesky);
+                }
+            }
             self.cholesky.solve(&mut d);
             p.project(&mut d);
+            self.deflate(&mut d);
             if !(max_step(&d) <= CHORD_CAP) {
                 // near an instability the stale factor amplifies the force's
                 // component along the softening mode: not a correction, refactorize
@@ -249,8 +271,12 @@ impl Minimizer for Newton {
             let Some(mu) = factor_shifted(p, &mut self.cholesky, &mut h, self.mu, mu_min, &s.x) else {
                 return Step::Fail(Termination::Stalled, "no shift made the Hessian factorizable; try --method newton-cg".into());
             };
+            if let Some(nm) = self.neutral.as_mut() {
+                nm.refresh(p, &s.x, &mut self.cholesky);
+            }
             self.cholesky.solve(&mut d);
             p.project(&mut d);
+            self.deflate(&mut d);
             (mu, mu_min)
         };
         if mu != self.mu {

@@ -6,6 +6,7 @@
 //! fails. Where a factorization costs many Hessian-vector products (large
 //! sheets) this trades factorizations for cheap products.
 use super::driver::{Minimizer, State, Step, Termination};
+use super::neutral::Neutral;
 use super::newton::{backtrack, diagonal_scale, factor_shifted, StallWatch};
 use super::problem::{dot, norm, Problem};
 use crate::sparse_cholesky::Cholesky;
@@ -21,6 +22,9 @@ pub struct NewtonPcg {
     g0_norm: f64,
     failures: usize,
     stall: StallWatch,
+    /// A neutral mode the steps leave alone, and whether it is fitted to the current factor.
+    neutral: Option<Neutral>,
+    fitted: bool,
 }
 
 impl Default for NewtonPcg {
@@ -36,6 +40,8 @@ impl Default for NewtonPcg {
             g0_norm: 0.0,
             failures: 0,
             stall: StallWatch::default(),
+            neutral: None,
+            fitted: false,
         }
     }
 }
@@ -58,6 +64,11 @@ impl Minimizer for NewtonPcg {
         Some(std::mem::take(&mut self.cholesky))
     }
 
+    fn neutral(&mut self, mode: Vec<f64>) {
+        self.neutral = Some(Neutral::new(mode));
+        self.fitted = false;
+    }
+
     fn step(&mut self, p: &Problem, s: &mut State) -> Step {
         if let Some(fail) = self.stall.check(&s.g) {
             return fail;
@@ -72,7 +83,13 @@ impl Minimizer for NewtonPcg {
             };
             self.mu = mu;
             self.factored = true;
+            self.fitted = false;
         }
+        if let Some(nm) = self.neutral.as_mut().filter(|_| !self.fitted) {
+            nm.refresh(p, &s.x, &mut self.cholesky);
+            self.fitted = true;
+        }
+        let neutral = self.neutral.as_ref().filter(|nm| nm.active());
         let gnorm = norm(&s.g);
         if self.g0_norm == 0.0 {
             self.g0_norm = gnorm;
@@ -81,9 +98,13 @@ impl Minimizer for NewtonPcg {
         // PCG on H d = -g with M = lagged (H + mu I)
         let mut d = vec![0.0; n];
         let mut r: Vec<f64> = s.g.iter().map(|v| -v).collect();
+        // on the complement of a neutral mode (its force is below ftol at
+        // any distance a step goes; left in, it would keep the residual up)
+        neutral.inspect(|nm| nm.deflate(&mut r));
         let mut z = r.clone();
         self.cholesky.solve(&mut z);
         p.project(&mut z);
+        neutral.inspect(|nm| nm.deflate(&mut z));
         let mut dir = z.clone();
         let mut rz = dot(&r, &z);
         let mut hd = vec![0.0; n];
@@ -109,6 +130,7 @@ impl Minimizer for NewtonPcg {
             z.copy_from_slice(&r);
             self.cholesky.solve(&mut z);
             p.project(&mut z);
+            neutral.inspect(|nm| nm.deflate(&mut z));
             let rz1 = dot(&r, &z);
             let beta = rz1 / rz;
             rz = rz1;
