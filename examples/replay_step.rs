@@ -60,8 +60,36 @@ fn main() -> anyhow::Result<()> {
         let runner = Runner::new(scene.clone(), model, settings, Some(state.clone()), &mut out);
         let h = h_arg.unwrap_or(state.h);
         let target = runner.target(h);
-        let start = runner.predictor(&runner.here_anchor(), h);
+        let anchor = runner.here_anchor();
+        let start = runner.predictor(&anchor, h);
+        // the soft mode the continuation's trial would hand over
+        let predicted = dcone::minimize::problem::max_step(&start.iter().zip(&anchor.x).map(|(a, b)| a - b).collect::<Vec<f64>>());
+        let soft = runner.soft_mode(&anchor, dcone::continuation::trial::reach(predicted, scene.sheet.spacing));
+        println!("soft mode handed: {}", soft.is_some());
+        *runner.settings.neutral.borrow_mut() = soft;
         let Runner { mut model, settings, .. } = runner;
+        if let (Some(v), Some(row)) = (&state.mode, state.rows.get(state.here_row)) {
+            let tz = 3 * model.tip() + 2;
+            let mut x = start.clone();
+            if let Target::Displacement(z) = target {
+                x[tz] = settings.z_tip0 - z;
+                model.set_force(0.0);
+            }
+            model.refresh(&x);
+            let p = problem(&model, &settings, &target);
+            let mut g = vec![0.0; x.len()];
+            p.energy_gradient(&x, &mut g);
+            let gv = dcone::minimize::problem::dot(&g, v);
+            let tv = state.tangent.as_ref().map_or(f64::NAN, |t| dcone::minimize::problem::dot(t, v));
+            let vmax = v.iter().fold(0.0f64, |m, a| m.max(a.abs()));
+            println!(
+                "at the prediction: lambda_min {:.3e}, g.v {gv:.3e} (max force {:.3e}), Newton's step along v {:.3e} (max vertex {:.3e}), tangent along v {tv:.3e} per unit h",
+                row.lambda_min,
+                dcone::minimize::problem::max_force(&g),
+                -gv / row.lambda_min,
+                (gv / row.lambda_min).abs() * vmax
+            );
+        }
         let mut last_x = start.clone();
         let solved = solve_observed(&mut model, &settings, &start, target, &mut |pr| {
             let moved = dcone::minimize::problem::max_step(&pr.x.iter().zip(&last_x).map(|(a, b)| a - b).collect::<Vec<f64>>());

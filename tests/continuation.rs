@@ -255,3 +255,20 @@ fn tangent_against_differences(case: &str, scene: &Scene) {
         assert!(err < 1e-4 * scale, "{case}, {name}: tangent off by {err:e} (scale {scale:e})");
     }
 }
+
+/// The benchmark scenes' sheets are mirror-symmetric about the x axis (the
+/// symmetry the branch switch keeps at a degenerate symmetry breaking,
+/// `continuation::mirror`), and a noisy start is not.
+#[test]
+fn benchmark_sheets_have_the_mirror_the_branch_switch_keeps() {
+    use dcone::continuation::mirror::Mirror;
+    for path in ["problems/bench/run_r100.toml", "problems/bench/run_paper.toml", "problems/sixfold_r20.toml"] {
+        let scene = dcone::Scene::from_file(std::path::Path::new(path)).expect(path);
+        let model = dcone::scene::build::build_model(&scene);
+        let m = Mirror::of(&model.mesh.positions, scene.sheet.spacing).unwrap_or_else(|| panic!("{path}: no mirror"));
+        assert_eq!(m.asymmetry(&model.mesh.positions), 0.0, "{path}");
+        let ring: Vec<f64> = model.ring.iter().flat_map(|p| [p[0], p[1], p[2]]).collect();
+        let rm = Mirror::of(&ring, scene.sheet.spacing);
+        assert!(rm.is_some(), "{path}: the ring is not mirror-symmetric");
+    }
+}

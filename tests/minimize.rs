@@ -284,8 +284,8 @@ fn a_sheet_pulled_through_the_hole_is_reported() {
     assert!(!model.fell_through(&x));
 }
 
-/// A neutral mode handed to Newton (`Minimizer::neutral`) is kept while it
-/// is neutral and left alone, and one that is not neutral is dropped. On a
+/// A soft mode handed to Newton (`Minimizer::neutral`) is kept while it is
+/// soft and left out of the steps, and one that is not soft is dropped. On a
 /// sheet over the smooth ring with the tip on the axis, the rotation about z
 /// is an exact symmetry: its eigenvalue is zero to round-off. Fitted to the
 /// Hessian's factor it stays active (one inverse iteration keeps it on the
@@ -323,9 +323,11 @@ fn newton_keeps_a_neutral_mode_and_drops_a_stiff_one() {
     let mut h = p.hessian(&xs);
     let mut chol = dcone::sparse_cholesky::Cholesky::default();
     assert!(chol.factor(&mut h, 1e-7, &xs));
-    let mut kept = Neutral::new(r.clone());
+    // soft up to ftol / 0.25 sigma of travel, as a trial hands it
+    let lambda_max = params.ftol / 0.25;
+    let mut kept = Neutral::new(r.clone(), params.ftol, lambda_max);
     kept.refresh(&p, &xs, &mut chol);
-    let mut dropped = Neutral::new(stiff.clone());
+    let mut dropped = Neutral::new(stiff.clone(), params.ftol, lambda_max);
     dropped.refresh(&p, &xs, &mut chol);
     assert!(kept.active() && !dropped.active(), "rotation kept {}, lift dropped {}", kept.active(), !dropped.active());
     let mut d = r.clone();
@@ -337,7 +339,7 @@ fn newton_keeps_a_neutral_mode_and_drops_a_stiff_one() {
         let solve = |mode: Option<&Vec<f64>>| {
             let mut m = method.build();
             if let Some(v) = mode {
-                m.neutral(v.clone());
+                m.neutral(Neutral::new(v.clone(), params.ftol, lambda_max));
             }
             minimize(&p, m.as_mut(), start.clone(), &params, &mut |_| {})
         };

@@ -80,7 +80,15 @@ impl Search {
     /// Where a contact leaves its WCA cutoff instead, lambda_min jumps from a
     /// finite value to below zero.
     pub fn continuous(&self) -> bool {
-        let mut known = self.lambdas.iter().rev().filter(|(_, l)| l.is_finite());
+        // a crossing seen by converged checks: lambda_min went from above
+        // zero to below it (beyond the noise of 1e-9) on the branch itself,
+        // inside the saddle tolerance (the paper's sheet: +9.5e-11, -1.7e-9,
+        // -7.3e-9 at the last three stable points, where lambda^2 grows)
+        let known: Vec<(f64, f64)> = self.lambdas.iter().copied().filter(|(_, l)| l.is_finite()).collect();
+        if known.windows(2).any(|w| w[0].1 > 0.0 && w[1].1 < -0.1 * crate::stability::SADDLE_TOLERANCE) {
+            return true;
+        }
+        let mut known = known.iter().rev();
         let (Some(&(h1, l1)), Some(&(h0, l0))) = (known.next(), known.next()) else {
             return true;
         };
@@ -582,6 +590,7 @@ impl Runner<'_> {
                 return current;
             }
             let Some(mode) = current.mode().map(<[f64]>::to_vec) else { break };
+            let mode = self.mirror_aligned(&current.x, mode);
             let x = current.x.clone();
             let (next, _) = self.descend_both(&x, &mode, target, round);
             match next {
@@ -606,6 +615,29 @@ impl Runner<'_> {
         }
         self.out.log("  warning: no perturbation left the saddle; accepting it (status saddle)");
         c
+    }
+
+    /// The mode to leave the saddle `x` along: where `x` is mirror-symmetric
+    /// about the x axis (to a tenth of `run.perturbation`), the mode's mirror-symmetric part
+    /// when it holds at least a tenth of it (a degenerate pair's lattice-
+    /// aligned member, [`super::mirror`]); else the mode itself.
+    fn mirror_aligned(&mut self, x: &[f64], mode: Vec<f64>) -> Vec<f64> {
+        let Some(m) = &self.mirror else { return mode };
+        // symmetric to within a tenth of the descent's first push (the
+        // symmetric branch holds its mirror to the minimizer's tolerance:
+        // 1.6e-7 sigma on the R = 20 six-fold scene)
+        if m.asymmetry(x) > 0.1 * self.spec.perturbation {
+            return mode;
+        }
+        let s = m.symmetric_part(&mode);
+        let norm = |v: &[f64]| v.iter().map(|a| a * a).sum::<f64>().sqrt();
+        let part = norm(&s) / norm(&mode).max(1e-300);
+        if !(part >= 0.1) || part > 1.0 - 1e-9 {
+            return mode;
+        }
+        self.out.log(&format!("  the critical mode is left along its part symmetric about the x axis ({part:.3} of it): the new branch keeps the lattice's mirror"));
+        let n = norm(&s);
+        s.into_iter().map(|v| v / n).collect()
     }
 
     /// From `x`, descends along `+mode` and `-mode` (energies only), then
@@ -740,5 +772,15 @@ mod tests {
         // nothing at or below zero known, or nothing above it
         assert!(s.lambda_zero(f64::NAN).is_none());
         assert!(search(&[(0.0, -1e-9)], 1.0).lambda_zero(-2e-8).is_none());
+    }
+
+    #[test]
+    fn a_crossing_inside_the_tolerance_band_is_continuous() {
+        // the paper sheet's bracket: lambda_min through zero before the bracket's lo
+        assert!(search(&[(-0.05, 1.5e-6), (0.0674, 9.5e-11), (0.06969, -1.7e-9), (0.06974, -7.3e-9)], 0.06977).continuous());
+        // a finite lambda_min at lo and a saddle beyond: a jump
+        assert!(!search(&[(-0.05, 2.0e-3), (0.0, 1.9e-3)], 0.01).continuous());
+        // noise around zero is not a crossing (nor, here, a fall to zero)
+        assert!(!search(&[(0.0, 1e-10), (0.01, -5e-11), (0.02, 2e-3)], 0.03).continuous());
     }
 }

@@ -13,6 +13,7 @@ pub mod curve;
 pub mod events;
 pub mod hysteresis;
 pub mod instability;
+pub mod mirror;
 pub mod output;
 pub mod plots;
 pub mod runner;

@@ -56,6 +56,8 @@ pub struct Runner<'o> {
     seconds_before: f64,
     /// The counters when the last row was accepted (the next row's profile starts here).
     step_start: crate::profile::Snapshot,
+    /// The reference sheet's mirror symmetry about the x axis, if it has one.
+    pub(super) mirror: Option<super::mirror::Mirror>,
 }
 
 impl<'o> Runner<'o> {
@@ -103,7 +105,8 @@ impl<'o> Runner<'o> {
                 *settings.factor.borrow_mut() = Some(chol);
             }
         }
-        Runner { spec, model, settings, state, d, rings, thresholds, out, started: std::time::Instant::now(), seconds_before, step_start: crate::profile::snapshot() }
+        let mirror = super::mirror::Mirror::of(&model.mesh.positions, d);
+        Runner { spec, model, settings, state, d, rings, thresholds, out, started: std::time::Instant::now(), seconds_before, step_start: crate::profile::snapshot(), mirror }
     }
 
     /// Writes the checkpoint (and the outputs derived from it), with the time so far.
@@ -194,9 +197,9 @@ impl<'o> Runner<'o> {
         let reach = trial::reach(predicted, self.d);
         let branch = self.state.branch.clone();
         let t0 = std::time::Instant::now();
-        // a neutral mode at the anchor: the trial's Newton steps leave it alone
-        let neutral = from.mode.as_ref().filter(|_| from.lambda.abs() < crate::stability::SADDLE_TOLERANCE);
-        *self.settings.neutral.borrow_mut() = neutral.cloned();
+        let neutral = self.soft_mode(from, reach);
+        let handed = neutral.is_some();
+        *self.settings.neutral.borrow_mut() = neutral;
         let mut c = self.evaluate(&start, target, &branch, Some(trial::travel(reach, self.d)));
         *self.settings.neutral.borrow_mut() = None;
         c.reach = reach;
@@ -218,10 +221,22 @@ impl<'o> Runner<'o> {
                 Some(s) if !s.converged() => format!(", not converged: Ritz residual {:.1e}", s.residual),
                 _ => String::new(),
             },
-            if neutral.is_some() { format!(", the anchor's neutral mode (lambda_min {:.1e}) left alone", from.lambda) } else { String::new() },
+            if handed { format!(", the anchor's soft mode (lambda_min {:.1e}) handed to Newton", from.lambda) } else { String::new() },
             if c.verdict == Verdict::Failed { format!(": {} ({})", c.report.status.key(), c.report.message) } else { String::new() }
         ));
         c
+    }
+
+    /// The soft mode a trial from `from` (its reach `reach`) hands to its
+    /// minimizer ([`crate::minimize::neutral`]): the anchor's lowest mode
+    /// where lambda_min is below `ftol / travel` (a displacement along it
+    /// within the trial's travel changes no force by more than ftol) and not
+    /// below the saddle tolerance.
+    pub fn soft_mode(&self, from: &Anchor, reach: f64) -> Option<crate::minimize::neutral::Neutral> {
+        let (ftol, travel) = (self.settings.params.ftol, trial::travel(reach, self.d));
+        let lambda_max = ftol / travel;
+        let soft = from.lambda > -crate::stability::SADDLE_TOLERANCE && from.lambda < lambda_max;
+        from.mode.as_ref().filter(|_| soft).map(|m| crate::minimize::neutral::Neutral::new(m.clone(), ftol, lambda_max))
     }
 
     /// The current point as an anchor.

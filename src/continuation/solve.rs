@@ -33,11 +33,11 @@ pub struct Settings {
     /// factor). At a checkpoint it is kept only when it is the check's
     /// factor at the current state (see `Runner::checkpoint`).
     pub factor: std::cell::RefCell<Option<crate::sparse_cholesky::Cholesky>>,
-    /// A numerically neutral mode of the anchor a trial steps from (its
-    /// check's eigenvector where `|lambda_min|` is within the saddle
-    /// tolerance), handed to that trial's minimizer, which leaves it alone
-    /// ([`crate::minimize::neutral`]); set by `Runner::trial` for one solve.
-    pub neutral: std::cell::RefCell<Option<Vec<f64>>>,
+    /// A soft mode of the anchor a trial steps from (its check's
+    /// eigenvector where lambda_min is below `ftol / travel`), handed to
+    /// that trial's minimizer ([`crate::minimize::neutral`]); set by
+    /// `Runner::trial` for one solve.
+    pub neutral: std::cell::RefCell<Option<crate::minimize::neutral::Neutral>>,
 }
 
 pub struct Solved {

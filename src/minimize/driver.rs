@@ -110,10 +110,10 @@ pub trait Minimizer {
     /// every factorization of the same pattern, and a lagged-factor
     /// method also starts from its values. Ignored by methods without a factor.
     fn warm(&mut self, _factor: crate::sparse_cholesky::Cholesky) {}
-    /// Hands the minimizer a numerically neutral mode of a nearby state
-    /// (unit norm), which its steps leave alone ([`super::neutral`]).
-    /// Ignored by methods without a factor to fit it to.
-    fn neutral(&mut self, _mode: Vec<f64>) {}
+    /// Hands the minimizer a soft mode of a nearby state, which its steps
+    /// leave out or cap apart ([`super::neutral`]). Ignored by methods
+    /// without a factor to fit it to.
+    fn neutral(&mut self, _mode: super::neutral::Neutral) {}
     /// The factor the minimizer holds at its end, for the next one (or the second-order check).
     fn take_factor(&mut self) -> Option<crate::sparse_cholesky::Cholesky> {
         None

@@ -184,7 +184,7 @@ pub struct Newton {
     /// whose last step was full and, if it was a chord step, contracted the
     /// force by [`CHORD_CONTRACTION`]: the next step may reuse it.
     reuse: bool,
-    /// A neutral mode the steps leave alone ([`super::neutral`]), fitted to each factor.
+    /// A soft mode the steps leave out or cap apart ([`super::neutral`]), fitted to each factor.
     neutral: Option<Neutral>,
 }
 
@@ -200,10 +200,10 @@ impl Default for Newton {
 pub const CHORD_CONTRACTION: f64 = 0.25;
 
 impl Newton {
-    /// The step without its component along the neutral mode, if one is held.
-    fn deflate(&self, d: &mut [f64]) {
+    /// The step with a soft mode left out or capped apart ([`Neutral::limit`]), if one is held.
+    fn limit(&self, d: &mut [f64], g: &[f64]) {
         if let Some(nm) = &self.neutral {
-            nm.deflate(d);
+            nm.limit(d, g, self.max_displacement);
         }
     }
 }
@@ -222,8 +222,8 @@ impl Minimizer for Newton {
         Some(std::mem::take(&mut self.cholesky))
     }
 
-    fn neutral(&mut self, mode: Vec<f64>) {
-        self.neutral = Some(Neutral::new(mode));
+    fn neutral(&mut self, mode: Neutral) {
+        self.neutral = Some(mode);
     }
 
     fn step(&mut self, p: &Problem, s: &mut State) -> Step {
@@ -251,7 +251,7 @@ impl Minimizer for Newton {
             }
             self.cholesky.solve(&mut d);
             p.project(&mut d);
-            self.deflate(&mut d);
+            self.limit(&mut d, &s.g);
             if !(max_step(&d) <= CHORD_CAP) {
                 // near an instability the stale factor amplifies the force's
                 // component along the softening mode: not a correction, refactorize
@@ -276,7 +276,7 @@ impl Minimizer for Newton {
             }
             self.cholesky.solve(&mut d);
             p.project(&mut d);
-            self.deflate(&mut d);
+            self.limit(&mut d, &s.g);
             (mu, mu_min)
         };
         if mu != self.mu {

@@ -64,8 +64,8 @@ impl Minimizer for NewtonPcg {
         Some(std::mem::take(&mut self.cholesky))
     }
 
-    fn neutral(&mut self, mode: Vec<f64>) {
-        self.neutral = Some(Neutral::new(mode));
+    fn neutral(&mut self, mode: Neutral) {
+        self.neutral = Some(mode);
         self.fitted = false;
     }
 
@@ -89,7 +89,8 @@ impl Minimizer for NewtonPcg {
             nm.refresh(p, &s.x, &mut self.cholesky);
             self.fitted = true;
         }
-        let neutral = self.neutral.as_ref().filter(|nm| nm.active());
+        // the soft mode left out of the solve where its force is below ftol
+        let neutral = self.neutral.as_ref().filter(|nm| nm.leaves_out(&s.g));
         let gnorm = norm(&s.g);
         if self.g0_norm == 0.0 {
             self.g0_norm = gnorm;
@@ -98,8 +99,7 @@ impl Minimizer for NewtonPcg {
         // PCG on H d = -g with M = lagged (H + mu I)
         let mut d = vec![0.0; n];
         let mut r: Vec<f64> = s.g.iter().map(|v| -v).collect();
-        // on the complement of a neutral mode (its force is below ftol at
-        // any distance a step goes; left in, it would keep the residual up)
+        // on the complement of that mode (left in, its residual would stay)
         neutral.inspect(|nm| nm.deflate(&mut r));
         let mut z = r.clone();
         self.cholesky.solve(&mut z);
@@ -139,7 +139,16 @@ impl Minimizer for NewtonPcg {
             }
         }
         self.last_inner = inner;
-        if backtrack(p, s, d, self.max_displacement, false).is_some() {
+        let along = self.neutral.as_ref().filter(|nm| nm.active()).map(|nm| (nm.lambda(), nm.leaves_out(&s.g), nm.along(&d)));
+        if let Some(nm) = &self.neutral {
+            nm.limit(&mut d, &s.g, self.max_displacement);
+        }
+        let dlen = super::problem::max_step(&d);
+        let alpha = backtrack(p, s, d, self.max_displacement, false);
+        if std::env::var_os("DCONE_TRACE_NEWTON").is_some() {
+            eprintln!("newton-pcg: mu {:.3e} inner {inner} |d| {dlen:.3e} alpha {alpha:?} soft (lambda, left out, along) {along:?}", self.mu);
+        }
+        if alpha.is_some() {
             self.failures = 0;
             return Step::Continue;
         }

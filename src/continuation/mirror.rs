@@ -1,0 +1,77 @@
+//! The sheet's mirror symmetry about the x axis (`y -> -y`), where the
+//! mesh has it: the hexagonal lattice with a row along x, centred on the
+//! tip, and a ring whose first vertex is on the x axis.
+//!
+//! At a symmetry breaking of a six-fold-symmetric scene to a wavenumber
+//! that is not a multiple of 3 (2 on the paper's sheet), the critical
+//! eigenvalue is a degenerate pair (cos 2 theta, sin 2 theta) and Lanczos
+//! returns some combination of the two: the wrinkle it starts is oriented
+//! anywhere against the lattice. The lattice then turns it, along the
+//! nearly neutral mode of its orientation (lambda_min 1e-10 to 2e-8 on the
+//! paper's sheet), a curved path that Newton follows in steps of a few
+//! 1e-3 sigma: trials of 0.007 to 0.03 sigma there failed at their 30
+//! iterations. The mode's mirror-symmetric part starts the wrinkle on a
+//! lattice mirror line instead (the sign of the descent picks one of the
+//! two, 0 or 30 degrees); on the branch that follows the orientation mode is
+//! antisymmetric, so neither the force nor the tangent has a component along
+//! it.
+pub struct Mirror {
+    /// The vertex at `(x, -y, z)` of each vertex of the reference sheet.
+    partner: Vec<usize>,
+}
+
+impl Mirror {
+    /// The map of the reference positions `x0` onto their mirror images
+    /// (to 1e-6 of the spacing `d`), None when some vertex has none.
+    pub fn of(x0: &[f64], d: f64) -> Option<Mirror> {
+        let key = |x: f64, y: f64| ((x / (1e-6 * d)).round() as i64, (y / (1e-6 * d)).round() as i64);
+        let index: std::collections::HashMap<(i64, i64), usize> = x0.chunks_exact(3).enumerate().map(|(i, c)| (key(c[0], c[1]), i)).collect();
+        let partner: Option<Vec<usize>> = x0.chunks_exact(3).map(|c| index.get(&key(c[0], -c[1])).copied()).collect();
+        partner.filter(|p| p.len() == index.len()).map(|partner| Mirror { partner })
+    }
+
+    /// `M v`: the mirror image of a field of displacements or positions.
+    pub fn image(&self, v: &[f64]) -> Vec<f64> {
+        let mut w = vec![0.0; v.len()];
+        for (i, &j) in self.partner.iter().enumerate() {
+            w[3 * i] = v[3 * j];
+            w[3 * i + 1] = -v[3 * j + 1];
+            w[3 * i + 2] = v[3 * j + 2];
+        }
+        w
+    }
+
+    /// The largest per-coordinate distance between `x` and its mirror image.
+    pub fn asymmetry(&self, x: &[f64]) -> f64 {
+        x.iter().zip(self.image(x)).fold(0.0, |m, (a, b)| m.max((a - b).abs()))
+    }
+
+    /// The symmetric part `(v + M v) / 2`.
+    pub fn symmetric_part(&self, v: &[f64]) -> Vec<f64> {
+        v.iter().zip(self.image(v)).map(|(a, b)| 0.5 * (a + b)).collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Mirror;
+
+    #[test]
+    fn a_symmetric_lattice_maps_onto_itself_and_splits_fields() {
+        // a row along x and its mirrored rows
+        let pts = [(0.0, 0.0), (1.0, 0.0), (-1.0, 0.0), (0.5, 0.866), (0.5, -0.866), (-0.5, 0.866), (-0.5, -0.866)];
+        let x0: Vec<f64> = pts.iter().flat_map(|&(x, y)| [x, y, 0.0]).collect();
+        let m = Mirror::of(&x0, 1.0).expect("mirror-symmetric");
+        assert_eq!(m.asymmetry(&x0), 0.0);
+        let v: Vec<f64> = (0..x0.len()).map(|k| (k as f64 * 0.37).sin()).collect();
+        let s = m.symmetric_part(&v);
+        assert!(m.asymmetry(&s) < 1e-15);
+        // the antisymmetric rest is odd
+        let a: Vec<f64> = v.iter().zip(&s).map(|(v, s)| v - s).collect();
+        assert!(m.image(&a).iter().zip(&a).all(|(p, q)| (p + q).abs() < 1e-15));
+        // one vertex off the mirror: no map
+        let mut x1 = x0.clone();
+        x1[9 + 1] += 0.1;
+        assert!(Mirror::of(&x1, 1.0).is_none());
+    }
+}
