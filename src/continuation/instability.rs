@@ -618,9 +618,11 @@ impl Runner<'_> {
     }
 
     /// The mode to leave the saddle `x` along: where `x` is mirror-symmetric
-    /// about the x axis (to a tenth of `run.perturbation`), the mode's mirror-symmetric part
-    /// when it holds at least a tenth of it (a degenerate pair's lattice-
-    /// aligned member, [`super::mirror`]); else the mode itself.
+    /// about the x axis (to a tenth of `run.perturbation`), the mode's
+    /// mirror-symmetric part when it holds between a tenth and 0.999 of it
+    /// (a degenerate pair's lattice-aligned member, [`super::mirror`]); else
+    /// the mode itself (on the paper's sheet Lanczos returned it symmetric
+    /// already, 1.000).
     fn mirror_aligned(&mut self, x: &[f64], mode: Vec<f64>) -> Vec<f64> {
         let Some(m) = &self.mirror else { return mode };
         // symmetric to within a tenth of the descent's first push (the
@@ -632,7 +634,7 @@ impl Runner<'_> {
         let s = m.symmetric_part(&mode);
         let norm = |v: &[f64]| v.iter().map(|a| a * a).sum::<f64>().sqrt();
         let part = norm(&s) / norm(&mode).max(1e-300);
-        if !(part >= 0.1) || part > 1.0 - 1e-9 {
+        if !(part >= 0.1) || part > 0.999 {
             return mode;
         }
         self.out.log(&format!("  the critical mode is left along its part symmetric about the x axis ({part:.3} of it): the new branch keeps the lattice's mirror"));

@@ -229,12 +229,18 @@ impl<'o> Runner<'o> {
 
     /// The soft mode a trial from `from` (its reach `reach`) hands to its
     /// minimizer ([`crate::minimize::neutral`]): the anchor's lowest mode
-    /// where lambda_min is below `ftol / travel` (a displacement along it
-    /// within the trial's travel changes no force by more than ftol) and not
-    /// below the saddle tolerance.
+    /// where lambda_min is neutral, inside the saddle tolerance (and below
+    /// `ftol / travel`, where a displacement along it within the trial's
+    /// travel changes no force by more than ftol). Handing every mode below
+    /// `ftol / travel` (4e-6) was measured and dropped: on the paper's sheet
+    /// it did not rescue the trials from an anchor at lambda_min = 2.4e-8
+    /// (the mode's Rayleigh quotient at the prediction was 9.4e-6, not soft
+    /// there), and at R = 100 it moved the path onto the `+mode` branch,
+    /// whose snap at the wavenumber-3 bifurcation then ran for over 14
+    /// minutes.
     pub fn soft_mode(&self, from: &Anchor, reach: f64) -> Option<crate::minimize::neutral::Neutral> {
         let (ftol, travel) = (self.settings.params.ftol, trial::travel(reach, self.d));
-        let lambda_max = ftol / travel;
+        let lambda_max = (ftol / travel).min(crate::stability::SADDLE_TOLERANCE);
         let soft = from.lambda > -crate::stability::SADDLE_TOLERANCE && from.lambda < lambda_max;
         from.mode.as_ref().filter(|_| soft).map(|m| crate::minimize::neutral::Neutral::new(m.clone(), ftol, lambda_max))
     }

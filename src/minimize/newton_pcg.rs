@@ -25,7 +25,20 @@ pub struct NewtonPcg {
     /// A neutral mode the steps leave alone, and whether it is fitted to the current factor.
     neutral: Option<Neutral>,
     fitted: bool,
+    /// Iterations since the last factorization, and the largest force then.
+    since_factor: usize,
+    force_at_factor: f64,
+    /// The last inner CG met negative curvature: the factor is refreshed next.
+    negative: bool,
 }
+
+/// A factor that has served this many iterations without the largest force
+/// falling tenfold is refreshed: at R = 100, in the snap from the end of a
+/// wavenumber-3 branch, steps on the lagged factor of the branch's last
+/// state alternated between 2.5e-4 and 3.7e-4 sigma, each accepted whole,
+/// each with 3 inner iterations (below `refactor_after`), for over 14
+/// minutes.
+pub const STALE_AFTER: usize = 8;
 
 impl Default for NewtonPcg {
     fn default() -> Self {
@@ -42,6 +55,9 @@ impl Default for NewtonPcg {
             stall: StallWatch::default(),
             neutral: None,
             fitted: false,
+            since_factor: 0,
+            force_at_factor: f64::INFINITY,
+            negative: false,
         }
     }
 }
@@ -74,7 +90,9 @@ impl Minimizer for NewtonPcg {
             return fail;
         }
         let n = s.x.len();
-        if !self.factored || self.last_inner > self.refactor_after || self.failures > 0 {
+        let force = super::problem::max_force(&s.g);
+        let stale = self.since_factor >= STALE_AFTER && force > 0.1 * self.force_at_factor;
+        if !self.factored || self.last_inner > self.refactor_after || self.failures > 0 || stale || self.negative {
             let mut h = p.hessian(&s.x);
             let mu_min = 1e-9 * diagonal_scale(&h);
             let start = if self.failures > 0 { (16.0 * self.mu).max(1e3 * mu_min) } else { self.mu / 16.0 };
@@ -84,7 +102,11 @@ impl Minimizer for NewtonPcg {
             self.mu = mu;
             self.factored = true;
             self.fitted = false;
+            self.since_factor = 0;
+            self.force_at_factor = force;
         }
+        self.since_factor += 1;
+        self.negative = false;
         if let Some(nm) = self.neutral.as_mut().filter(|_| !self.fitted) {
             nm.refresh(p, &s.x, &mut self.cholesky);
             self.fitted = true;
@@ -117,6 +139,14 @@ impl Minimizer for NewtonPcg {
                 if inner == 1 {
                     d = dir.clone(); // negative curvature at once: the preconditioned gradient step
                 }
+                // the lagged factor is definite where the Hessian is not:
+                // refactorize next (a shifted factor of the Hessian here).
+                // (Stepping along the negative curvature itself, stretched
+                // and extended as Newton's shifted step is, was measured and
+                // dropped: at R = 100 the trial across the symmetry breaking,
+                // z = 0.25 -> 0.5, then slid into the wrinkled state within
+                // its reach and the symmetry breaking was never bracketed.)
+                self.negative = true;
                 break;
             }
             let alpha = rz / kappa;
@@ -146,7 +176,7 @@ impl Minimizer for NewtonPcg {
         let dlen = super::problem::max_step(&d);
         let alpha = backtrack(p, s, d, self.max_displacement, false);
         if std::env::var_os("DCONE_TRACE_NEWTON").is_some() {
-            eprintln!("newton-pcg: mu {:.3e} inner {inner} |d| {dlen:.3e} alpha {alpha:?} soft (lambda, left out, along) {along:?}", self.mu);
+            eprintln!("newton-pcg: mu {:.3e} inner {inner}{} |d| {dlen:.3e} alpha {alpha:?} soft (lambda, left out, along) {along:?}", self.mu, if self.negative { " negative curvature" } else { "" });
         }
         if alpha.is_some() {
             self.failures = 0;
