@@ -99,9 +99,7 @@ impl Search {
         let at_hi = l1 * l1 + slope * (self.h_hi - h1);
         at_hi <= 0.5 * l1 * l1
     }
-}
 
-impl Search {
     /// Where lambda_min reaches zero (h from the current point, as in
     /// `lambdas`): linear between the last converged value above zero and
     /// the next one at or below it, the bracket's `hi` (`hi_lambda`, NaN
@@ -349,13 +347,16 @@ impl Runner<'_> {
             branch: "none".into(),
         };
         // a crossing (not a fold's square root): where lambda_min is zero, in the control
+        // (key, the control's name, value); arclength's h is not a control value
         let h_lo = search.lambdas.last().map_or(f64::NAN, |p| p.0);
         let zero = if continuous && mechanism != "fold" { search.lambda_zero(if on_branch { hi.falsi_lambda() } else { f64::NAN }) } else { None };
-        let lambda_zero = zero.map(|h| match self.spec.control {
-            Control::Force => ("force_lambda_zero", lo_row.force + self.state.direction * (h - h_lo)),
-            _ => ("z_lambda_zero", lo_row.z + self.state.direction * (h - h_lo)),
-        });
-        let lambda_zero = lambda_zero.filter(|(_, v)| v.is_finite() && self.spec.control != Control::Arclength);
+        let lambda_zero = zero
+            .and_then(|h| match self.spec.control {
+                Control::Force => Some(("force_lambda_zero", "F", lo_row.force + self.state.direction * (h - h_lo))),
+                Control::Displacement => Some(("z_lambda_zero", "z", lo_row.z + self.state.direction * (h - h_lo))),
+                Control::Arclength => None,
+            })
+            .filter(|&(_, _, v)| v.is_finite());
         let step = self.state.rows.len();
         self.out.log(&format!(
             "  the branch {} ends between F = {} z = {} (lambda_min {:.4e}) and F = {f_hi} z = {z_hi} ({}, lambda_min {:.4e}): {mechanism} (overlap {overlap:.3}), wavenumber {wavenumber}, {} trials{}",
@@ -366,7 +367,7 @@ impl Runner<'_> {
             hi.verdict.key(),
             hi.lambda(),
             search.trials,
-            lambda_zero.map_or(String::new(), |(k, v)| format!("; lambda_min = 0 at {} = {v}", &k[..k.find('_').unwrap_or(0)]))
+            lambda_zero.map_or(String::new(), |(_, name, v)| format!("; lambda_min = 0 at {name} = {v}"))
         ));
         // where the sheet snaps to: displacement control stands in for the hyperplane of arclength
         let target = match hi.target {
@@ -390,7 +391,7 @@ impl Runner<'_> {
                 .with("wavenumber_after", switched.spectrum.wavenumber())
                 .with("mode_snapshot", "symmetry_breaking_mode.snapshot.json");
             let ev = match lambda_zero {
-                Some((k, v)) => ev.with(k, v),
+                Some((k, _, v)) => ev.with(k, v),
                 None => ev,
             };
             self.state.symmetry_breaking = Some(crit);
@@ -454,7 +455,7 @@ impl Runner<'_> {
         };
         crit.branch = far.branch.clone();
         let mut ev = event_of(&crit, step);
-        if let Some((k, v)) = lambda_zero.filter(|_| crit.kind == "bifurcation") {
+        if let Some((k, _, v)) = lambda_zero.filter(|_| crit.kind == "bifurcation") {
             ev = ev.with(k, v);
         }
         let mut ev = ev
@@ -631,8 +632,8 @@ impl Runner<'_> {
         if m.asymmetry(x) > 0.1 * self.spec.perturbation {
             return mode;
         }
+        use crate::minimize::problem::norm;
         let s = m.symmetric_part(&mode);
-        let norm = |v: &[f64]| v.iter().map(|a| a * a).sum::<f64>().sqrt();
         let part = norm(&s) / norm(&mode).max(1e-300);
         if !(part >= 0.1) || part > 0.999 {
             return mode;

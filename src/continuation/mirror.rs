@@ -6,15 +6,16 @@
 //! that is not a multiple of 3 (2 on the paper's sheet), the critical
 //! eigenvalue is a degenerate pair (cos 2 theta, sin 2 theta) and Lanczos
 //! returns some combination of the two: the wrinkle it starts is oriented
-//! anywhere against the lattice. The lattice then turns it, along the
-//! nearly neutral mode of its orientation (lambda_min 1e-10 to 2e-8 on the
-//! paper's sheet), a curved path that Newton follows in steps of a few
-//! 1e-3 sigma: trials of 0.007 to 0.03 sigma there failed at their 30
-//! iterations. The mode's mirror-symmetric part starts the wrinkle on a
-//! lattice mirror line instead (the sign of the descent picks one of the
-//! two, 0 or 30 degrees); on the branch that follows the orientation mode is
-//! antisymmetric, so neither the force nor the tangent has a component along
-//! it.
+//! anywhere against the lattice, which then turns it along the nearly
+//! neutral mode of its orientation. The mode's mirror-symmetric part starts
+//! the wrinkle on a lattice mirror line instead (the sign of the descent
+//! picks one of the two, 0 or 30 degrees); on the branch that follows the
+//! orientation mode is antisymmetric, so the force has no component along
+//! it while the branch keeps its mirror. On the R = 20 six-fold scene the
+//! part was 0.358 (events within 4.4e-6); on the paper's sheet Lanczos
+//! returned the mode symmetric already, and there the mirror-aligned
+//! wrinkle sits at the maximum of its orientation energy (lambda_min
+//! drifting through -1e-8 at z = 0.455 sigma).
 pub struct Mirror {
     /// The vertex at `(x, -y, z)` of each vertex of the reference sheet.
     partner: Vec<usize>,

@@ -34,8 +34,8 @@ pub struct Settings {
     /// factor at the current state (see `Runner::checkpoint`).
     pub factor: std::cell::RefCell<Option<crate::sparse_cholesky::Cholesky>>,
     /// A soft mode of the anchor a trial steps from (its check's
-    /// eigenvector where lambda_min is below `ftol / travel`), handed to
-    /// that trial's minimizer ([`crate::minimize::neutral`]); set by
+    /// eigenvector where lambda_min is neutral, `Runner::soft_mode`), handed
+    /// to that trial's minimizer ([`crate::minimize::neutral`]); set by
     /// `Runner::trial` for one solve.
     pub neutral: std::cell::RefCell<Option<crate::minimize::neutral::Neutral>>,
 }

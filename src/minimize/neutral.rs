@@ -12,9 +12,10 @@
 //! there crawled and failed at every step size (0.007 to 0.11 sigma).
 //!
 //! The continuation hands the anchor's lowest mode to a trial's minimizer
-//! when its eigenvalue is below `lambda_max = ftol / travel` (a displacement
-//! along it within the trial's travel changes no force by more than
-//! `ftol`). The minimizer fits it to each factor it uses (one inverse
+//! when its eigenvalue is neutral, inside the saddle tolerance
+//! (`Runner::soft_mode`; `lambda_max` here, the most it lets the fitted
+//! mode's Rayleigh quotient reach; handing every mode below `ftol / travel`
+//! was measured and dropped, see there). The minimizer fits it to each factor it uses (one inverse
 //! iteration from the anchor's mode, `v = M^-1 v0 / |M^-1 v0|`: its error is
 //! the ratio of the soft eigenvalue to the next, 1e-10 to 2e-4 on the paper
 //! sheet) and, at each step:

@@ -22,7 +22,7 @@ pub struct NewtonPcg {
     g0_norm: f64,
     failures: usize,
     stall: StallWatch,
-    /// A neutral mode the steps leave alone, and whether it is fitted to the current factor.
+    /// A soft mode the steps leave out or cap apart ([`super::neutral`]), and whether it is fitted to the current factor.
     neutral: Option<Neutral>,
     fitted: bool,
     /// Iterations since the last factorization, and the largest force then.
@@ -169,13 +169,15 @@ impl Minimizer for NewtonPcg {
             }
         }
         self.last_inner = inner;
-        let along = self.neutral.as_ref().filter(|nm| nm.active()).map(|nm| (nm.lambda(), nm.leaves_out(&s.g), nm.along(&d)));
+        // what DCONE_TRACE_NEWTON prints, computed only then
+        let trace = std::env::var_os("DCONE_TRACE_NEWTON").is_some();
+        let along = self.neutral.as_ref().filter(|nm| trace && nm.active()).map(|nm| (nm.lambda(), nm.leaves_out(&s.g), nm.along(&d)));
         if let Some(nm) = &self.neutral {
             nm.limit(&mut d, &s.g, self.max_displacement);
         }
-        let dlen = super::problem::max_step(&d);
+        let dlen = if trace { super::problem::max_step(&d) } else { f64::NAN };
         let alpha = backtrack(p, s, d, self.max_displacement, false);
-        if std::env::var_os("DCONE_TRACE_NEWTON").is_some() {
+        if trace {
             eprintln!("newton-pcg: mu {:.3e} inner {inner}{} |d| {dlen:.3e} alpha {alpha:?} soft (lambda, left out, along) {along:?}", self.mu, if self.negative { " negative curvature" } else { "" });
         }
         if alpha.is_some() {
