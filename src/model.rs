@@ -316,15 +316,64 @@ impl Model {
     }
 }
 
-/// `y = A x` for a sparse column matrix.
+/// `y = H x` for a symmetric matrix stored as its lower triangle, as the
+/// assembled Hessians are ([`crate::energy::hessian`]): an entry below the
+/// diagonal counts twice (`H[r][c]` and `H[c][r]`), one above it (inside a
+/// diagonal block) not at all.
 pub fn sparse_matvec(a: &SparseColMat<u32, f64>, x: &[f64]) -> Vec<f64> {
     let mut y = vec![0.0; a.nrows()];
     let s = a.symbolic();
     let (cp, ri, val) = (s.col_ptr(), s.row_idx(), a.val());
     for c in 0..a.ncols() {
         for k in cp[c] as usize..cp[c + 1] as usize {
-            y[ri[k] as usize] += val[k] * x[c];
+            let r = ri[k] as usize;
+            if r == c {
+                y[r] += val[k] * x[c];
+            } else if r > c {
+                y[r] += val[k] * x[c];
+                y[c] += val[k] * x[r];
+            }
         }
     }
     y
+}
+
+/// The largest absolute column sum of a symmetric matrix stored as its
+/// lower triangle (see [`sparse_matvec`]): its 1-norm.
+pub fn symmetric_norm1(a: &SparseColMat<u32, f64>) -> f64 {
+    let mut sums = vec![0.0; a.ncols()];
+    let s = a.symbolic();
+    let (cp, ri, val) = (s.col_ptr(), s.row_idx(), a.val());
+    for c in 0..a.ncols() {
+        for k in cp[c] as usize..cp[c + 1] as usize {
+            let r = ri[k] as usize;
+            if r == c {
+                sums[c] += val[k].abs();
+            } else if r > c {
+                sums[c] += val[k].abs();
+                sums[r] += val[k].abs();
+            }
+        }
+    }
+    sums.into_iter().fold(0.0, f64::max)
+}
+
+/// The dense symmetric matrix of one stored as its lower triangle (tests and small checks).
+pub fn symmetric_dense(a: &SparseColMat<u32, f64>) -> faer::Mat<f64> {
+    let n = a.ncols();
+    let mut d = faer::Mat::<f64>::zeros(n, n);
+    let s = a.symbolic();
+    let (cp, ri, val) = (s.col_ptr(), s.row_idx(), a.val());
+    for c in 0..n {
+        for k in cp[c] as usize..cp[c + 1] as usize {
+            let r = ri[k] as usize;
+            if r >= c {
+                d[(r, c)] += val[k];
+                if r != c {
+                    d[(c, r)] += val[k];
+                }
+            }
+        }
+    }
+    d
 }

@@ -10,24 +10,33 @@
 //! Each vertex's three coordinates stay together.
 use faer::sparse::SymbolicSparseColMatRef;
 
-/// Vertex adjacency from a pattern with 3x3 blocks (vertex `v` = rows 3v..3v+2).
+/// Vertex adjacency from a pattern with 3x3 blocks (vertex `v` = rows
+/// 3v..3v+2), either triangle or both stored: a coupling found in either
+/// vertex's column joins both.
 fn vertex_graph(pattern: SymbolicSparseColMatRef<'_, u32>) -> Vec<Vec<u32>> {
     let nv = pattern.ncols() / 3;
     let (cp, ri) = (pattern.col_ptr(), pattern.row_idx());
-    (0..nv)
-        .map(|v| {
-            let c = 3 * v;
-            let mut adj: Vec<u32> = ri[cp[c] as usize..cp[c + 1] as usize].iter().map(|&r| (r / 3) as u32).filter(|&u| u as usize != v).collect();
-            adj.dedup();
-            adj
-        })
-        .collect()
+    let mut adj: Vec<Vec<u32>> = vec![Vec::new(); nv];
+    for v in 0..nv {
+        let c = 3 * v;
+        for &r in &ri[cp[c] as usize..cp[c + 1] as usize] {
+            let u = (r / 3) as usize;
+            if u != v {
+                adj[v].push(u as u32);
+                adj[u].push(v as u32);
+            }
+        }
+    }
+    for a in adj.iter_mut() {
+        a.sort_unstable();
+        a.dedup();
+    }
+    adj
 }
 
 /// Nested-dissection order of the vertices (new position -> vertex).
-fn dissect(verts: &mut [u32], x: &[f64], adj: &[Vec<u32>], mark: &mut [u8], out: &mut Vec<u32>) {
-    const LEAF: usize = 64;
-    if verts.len() <= LEAF {
+fn dissect(verts: &mut [u32], x: &[f64], adj: &[Vec<u32>], mark: &mut [u8], out: &mut Vec<u32>, leaf: usize) {
+    if verts.len() <= leaf {
         out.extend_from_slice(verts);
         return;
     }
@@ -73,8 +82,8 @@ fn dissect(verts: &mut [u32], x: &[f64], adj: &[Vec<u32>], mark: &mut [u8], out:
         return;
     }
     let mut left = left.to_vec();
-    dissect(&mut left, x, adj, mark, out);
-    dissect(&mut rest, x, adj, mark, out);
+    dissect(&mut left, x, adj, mark, out, leaf);
+    dissect(&mut rest, x, adj, mark, out, leaf);
     out.extend_from_slice(&sep);
 }
 
@@ -85,12 +94,23 @@ pub fn nested_dissection(pattern: SymbolicSparseColMatRef<'_, u32>, x: &[f64]) -
 
 /// The nested-dissection order of the vertices (`order[new] = old vertex`).
 pub fn vertex_order(pattern: SymbolicSparseColMatRef<'_, u32>, x: &[f64]) -> Vec<u32> {
+    vertex_order_with(pattern, x, LEAF)
+}
+
+/// Parts of at most this many vertices are not dissected further (64
+/// before: at R = 290.7 the factor held 314.9M values, 302.3M with 16 and
+/// 301.5M with 8, numeric factorization 19.2, 18.6 and 17.7 s; at R = 100
+/// 27.8M, 26.2M and 26.1M; `examples/fill.rs`).
+pub const LEAF: usize = 8;
+
+/// [`vertex_order`] with parts of at most `leaf` vertices left whole.
+pub fn vertex_order_with(pattern: SymbolicSparseColMatRef<'_, u32>, x: &[f64], leaf: usize) -> Vec<u32> {
     let adj = vertex_graph(pattern);
     let nv = adj.len();
     let mut verts: Vec<u32> = (0..nv as u32).collect();
     let mut mark = vec![0u8; nv];
     let mut order = Vec::with_capacity(nv);
-    dissect(&mut verts, x, &adj, &mut mark, &mut order);
+    dissect(&mut verts, x, &adj, &mut mark, &mut order, leaf.max(1));
     order
 }
 

@@ -1,8 +1,9 @@
 //! Sparse Cholesky of a shifted Hessian, `H + s I`, on faer's supernodal
 //! factorization: the symbolic analysis (fill-reducing ordering, elimination
-//! tree) is done once per sparsity pattern, and the numeric factor and its
-//! workspace live in buffers kept between calls (fresh allocations of that
-//! size cost as much in page faults as the work). The shift is added to the
+//! tree) is done once per sparsity pattern, and the numeric factor and the
+//! solves' workspace live in buffers kept between calls (fresh allocations
+//! of the factor's size cost as much in page faults as the work); the
+//! factorization's own workspace lives only while it runs. The shift is added to the
 //! Hessian's own diagonal for the factorization and the diagonal restored
 //! after it, bit for bit, rather than copied with the values (224 MB at R = 290.7).
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
@@ -99,13 +100,18 @@ impl Cholesky {
             self.symbolic = Some(sym);
         }
         let sym = self.symbolic.as_ref().expect("symbolic");
-        let req = sym
-            .factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default())
-            .or(sym.factorize_numeric_ldlt_scratch::<f64>(Par::Seq, Default::default()))
-            .or(sym.solve_in_place_scratch::<f64>(1, Par::Seq));
-        if self.work.is_none() || self.work_size < req_bytes(req) {
-            self.work = Some(MemBuffer::new(req));
-            self.work_size = req_bytes(req);
+        // the factorization's workspace lives only while it runs (346 MB at
+        // R = 290.7, where the solves need 6 MB); the solves' is kept
+        let req = if ldlt {
+            sym.factorize_numeric_ldlt_scratch::<f64>(Par::Seq, Default::default())
+        } else {
+            sym.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default())
+        };
+        let mut scratch = MemBuffer::new(req);
+        let solve_req = sym.solve_in_place_scratch::<f64>(1, Par::Seq);
+        if self.work.is_none() || self.work_size < req_bytes(solve_req) {
+            self.work = Some(MemBuffer::new(solve_req));
+            self.work_size = req_bytes(solve_req);
         }
         // the shift on the Hessian's own diagonal, restored below
         let saved: Vec<f64> = if shift != 0.0 { self.diagonal.iter().map(|&k| h.val()[k]).collect() } else { Vec::new() };
@@ -114,7 +120,7 @@ impl Cholesky {
             self.diagonal.iter().for_each(|&k| val[k] += shift);
         }
         let a = h.as_ref();
-        let stack = MemStack::new(self.work.as_mut().expect("work"));
+        let stack = MemStack::new(&mut scratch);
         let _t = crate::profile::Timer::start(crate::profile::Phase::Numeric);
         self.ldlt = ldlt;
         self.ok = if ldlt {

@@ -334,7 +334,6 @@ fn solves_accurately(h: &faer::sparse::SparseColMat<u32, f64>, chol: &mut Choles
     chol.solve(&mut y);
     let hy = crate::model::sparse_matvec(h, &y);
     let res: f64 = hy.iter().zip(&b).map(|(a, c)| (a - c) * (a - c)).sum::<f64>().sqrt();
-    let cp = h.symbolic().col_ptr();
-    let h_norm = (0..n).map(|c| h.val()[cp[c] as usize..cp[c + 1] as usize].iter().map(|v| v.abs()).sum::<f64>()).fold(0.0, f64::max);
+    let h_norm = crate::model::symmetric_norm1(h);
     y.iter().all(|v| v.is_finite()) && res <= 1e-12 * (h_norm * dot(&y, &y).sqrt() + dot(&b, &b).sqrt())
 }

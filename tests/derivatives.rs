@@ -67,16 +67,25 @@ fn check_whole(label: &str, model: &Model, x: &[f64]) {
     let r = check_term(&Whole(model), x, 9, H);
     println!("{label} whole model: {r:?}");
     assert!(r.gradient < 1e-7 && r.hvp < 1e-6 && r.assembled < 1e-12, "{label} whole model: {r:?}");
-    // the assembled Hessian is symmetric
-    let h = model.hessian(x);
-    let dense_t = h.to_dense();
+    // the terms' blocks make a symmetric Hessian (the assembly stores its
+    // lower triangle only, so the check is on the blocks as emitted)
+    let mut blocks = Vec::new();
+    Whole(model).hessian_blocks(x, &mut blocks);
     let n = x.len();
+    let mut dense_t = vec![vec![0.0; n]; n];
+    for b in &blocks {
+        for r in 0..3 {
+            for c in 0..3 {
+                dense_t[3 * b.row as usize + r][3 * b.col as usize + c] += b.m[r][c];
+            }
+        }
+    }
     let mut asym: f64 = 0.0;
     let mut big: f64 = 0.0;
     for i in 0..n {
         for j in 0..n {
-            asym = asym.max((dense_t[(i, j)] - dense_t[(j, i)]).abs());
-            big = big.max(dense_t[(i, j)].abs());
+            asym = asym.max((dense_t[i][j] - dense_t[j][i]).abs());
+            big = big.max(dense_t[i][j].abs());
         }
     }
     assert!(asym <= 1e-12 * big, "{label}: Hessian asymmetry {asym} of {big}");

@@ -85,11 +85,17 @@ fn newton_minimum_matches_lammps_cg_minimum() {
 fn symmetric_equilibrium_with_a_free_tip_is_a_saddle() {
     // R = 20, R_h = 10, F = 100: measured with an independent Newton solver,
     // lowest eigenvalue about -0.04 with the tip free, positive on the axis.
+    // The equilibrium is found with the tip on the axis; by symmetry it is
+    // one with the tip free too (a minimization with the tip free reaches
+    // the saddle only while round-off keeps the mirror symmetry exact, and
+    // a different fill-reducing order of the factor leaves it).
     let sc = scene("radius = 20.0", "[load]\nforce = 100.0\n");
     let (model, x0) = generated(&sc);
+    let (x, r) = run(&model, Method::Newton, TipMode::Axis, x0, &Params { ftol: 1e-8, ..Default::default() });
+    assert_eq!(r.status, Termination::Converged, "{}", r.message);
+    let free_force = true_max_force(&model, TipMode::Free, &x);
+    assert!(free_force < 1e-7, "the axis equilibrium has a lateral tip force {free_force:e}");
     for (tip, saddle) in [(TipMode::Axis, false), (TipMode::Free, true)] {
-        let (x, r) = run(&model, Method::Newton, tip, x0.clone(), &Params { ftol: 1e-8, ..Default::default() });
-        assert_eq!(r.status, Termination::Converged, "{tip:?}: {}", r.message);
         let p = Problem::new(&model, tip);
         let s = analyze(&p, &x).unwrap();
         println!("{tip:?}: lambda_min {:.5} lambda_rotation {:.5} lambda_min_all {:.5}", s.lambda_min, s.lambda_rotation, s.lambda_min_all);
@@ -132,7 +138,7 @@ fn dense_check(model: &Model, tip: TipMode, x: &[f64]) {
     let x = x.to_vec();
     let p = Problem::new(model, tip);
     let s = analyze(&p, &x).unwrap();
-    let h = p.hessian(&x).to_dense();
+    let h = dcone::model::symmetric_dense(&p.hessian(&x));
     let n = x.len();
     let r = dcone::stability::rotation_mode(&p, &x);
     // project held coordinates (identity rows) and the rotation out

@@ -14,8 +14,18 @@
 //! block, so the pattern always holds the diagonal) and the blocks are
 //! emitted again into it. Duplicates are summed in emission order, so the
 //! values are the same bit for bit whichever pass made the plan.
+//!
+//! Only the lower triangle of blocks is stored (a block's row vertex at or
+//! after its column vertex; diagonal blocks whole): the factorization reads
+//! no other, and the terms emit both halves of a symmetric Hessian, so the
+//! other half's blocks are passed over (at R = 290.7: 15M stored values
+//! instead of 28M). [`crate::model::sparse_matvec`] multiplies by the
+//! symmetric matrix.
 use super::{Block, BlockSink};
 use faer::sparse::{SparseColMat, SymbolicSparseColMat};
+
+/// The target of a block above the diagonal (not stored).
+const SKIPPED: u32 = u32::MAX;
 
 /// Where each block of an emission goes (see the module docs).
 #[derive(Default)]
@@ -126,13 +136,17 @@ impl BlockSink for Scatter<'_> {
                 self.diverged = Some(keys);
                 continue;
             }
-            let (t, s) = (self.plan.targets[self.at] as usize, self.plan.strides[self.at] as usize);
+            let (t, s) = (self.plan.targets[self.at], self.plan.strides[self.at] as usize);
+            self.at += 1;
+            if t == SKIPPED {
+                continue;
+            }
+            let t = t as usize;
             for c in 0..3 {
                 for r in 0..3 {
                     self.val[t + c * s + r] += b.m[r][c];
                 }
             }
-            self.at += 1;
         }
     }
 }
@@ -157,16 +171,19 @@ impl Plan {
         // short column (the diagonal blocks count as emitted last)
         let n_blocks = keys.len() + n_vertices;
         let key = |k: usize| if k < keys.len() { keys[k] } else { let v = (k - keys.len()) as u32; (v, v) };
+        // the lower triangle of blocks is stored (row >= column; faer reads
+        // no other); a block above it gets no target and is skipped
+        let stored = |k: usize| key(k).0 >= key(k).1;
         let mut start = vec![0usize; n_vertices + 1];
-        for k in 0..n_blocks {
+        for k in (0..n_blocks).filter(|&k| stored(k)) {
             start[key(k).1 as usize + 1] += 1;
         }
         for v in 0..n_vertices {
             start[v + 1] += start[v];
         }
         let mut fill = start.clone();
-        let mut order = vec![(0u32, 0u32); n_blocks]; // (row, block index)
-        for k in 0..n_blocks {
+        let mut order = vec![(0u32, 0u32); start[n_vertices]]; // (row, block index)
+        for k in (0..n_blocks).filter(|&k| stored(k)) {
             let (row, col) = key(k);
             order[fill[col as usize]] = (row, k as u32);
             fill[col as usize] += 1;
@@ -190,7 +207,7 @@ impl Plan {
         let nnz = *col_ptr.last().expect("col_ptr");
         assert!(nnz <= u32::MAX as usize, "the Hessian has {nnz} nonzeros, more than its 32-bit indices hold");
         let mut row_idx = vec![0u32; nnz];
-        let (mut targets, mut strides) = (vec![0u32; keys.len()], vec![0u16; keys.len()]);
+        let (mut targets, mut strides) = (vec![SKIPPED; keys.len()], vec![0u16; keys.len()]);
         for v in 0..n_vertices {
             let base = col_ptr[3 * v];
             let stride = 3 * distinct[v];
@@ -279,16 +296,20 @@ mod tests {
     }
 
     #[test]
-    fn every_vertex_has_a_diagonal_and_duplicates_add() {
+    fn every_vertex_has_a_diagonal_duplicates_add_and_the_upper_triangle_is_left_out() {
         let m = |v: f64| [[v, 1.0, 0.0], [1.0, v, 0.0], [0.0, 0.0, v]];
-        let blocks = [Block { row: 0, col: 1, m: m(2.0) }, Block { row: 1, col: 0, m: m(2.0) }, Block { row: 0, col: 1, m: m(3.0) }];
+        let blocks = [Block { row: 1, col: 0, m: m(2.0) }, Block { row: 0, col: 1, m: m(7.0) }, Block { row: 1, col: 0, m: m(3.0) }];
         let h = assemble(3, &blocks, None);
-        let dense = h.to_dense();
+        let dense = crate::model::symmetric_dense(&h);
+        assert_eq!(dense[(3, 0)], 5.0);
+        assert_eq!(dense[(4, 0)], 2.0);
+        // the (0, 1) block is the transpose of the stored (1, 0) one
         assert_eq!(dense[(0, 3)], 5.0);
-        assert_eq!(dense[(1, 3)], 2.0);
-        assert_eq!(dense[(3, 0)], 2.0);
-        // vertex 2 has no block but its diagonal is in the pattern
+        // column 0 holds vertex 0's diagonal block and the (1, 0) block;
+        // vertex 1's columns only its diagonal, as vertex 2's (no block)
         let cp = h.symbolic().col_ptr();
+        assert_eq!(cp[1] - cp[0], 6);
+        assert_eq!(cp[4] - cp[3], 3);
         assert_eq!(cp[7] - cp[6], 3);
         assert_eq!(dense[(6, 6)], 0.0);
     }
