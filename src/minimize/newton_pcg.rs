@@ -28,8 +28,21 @@ pub struct NewtonPcg {
     /// Iterations since the last factorization, and the largest force then.
     since_factor: usize,
     force_at_factor: f64,
-    /// The last inner CG met negative curvature: the factor is refreshed next.
+    /// The last inner CG met negative curvature on an unshifted factor or
+    /// on one handed over (`handed`, the check's): the factor is refreshed
+    /// next. A shifted factor of its own is not refreshed for it: it is
+    /// definite where the Hessian is not, and CG on the exact Hessian meets
+    /// the negative curvature again in every iteration (at a saddle trial of
+    /// R = 100: a refresh in each of 13 iterations, 2 inner steps each); the
+    /// stale-factor rule still applies to it. The check's factor at a
+    /// neutral anchor is shifted by 1e-7 and must be refreshed: at the
+    /// paper's sheet, h = 0.0425 from z = 0.3661 converges in 6 iterations
+    /// with that refresh and crept for 16 without it. (Refreshing all but
+    /// the factors themselves refreshed for negative curvature was measured
+    /// and dropped: at R = 100 the snap from the wavenumber-3 end took 46
+    /// factorizations and 119 iterations instead of 11 and 52.)
     negative: bool,
+    handed: bool,
 }
 
 /// A factor that has served this many iterations without the largest force
@@ -57,6 +70,7 @@ impl Default for NewtonPcg {
             fitted: false,
             since_factor: 0,
             force_at_factor: f64::INFINITY,
+            handed: false,
             negative: false,
         }
     }
@@ -73,6 +87,7 @@ impl Minimizer for NewtonPcg {
             self.factored = true;
             self.mu = shift;
         }
+        self.handed = true;
         self.cholesky = factor;
     }
 
@@ -104,6 +119,7 @@ impl Minimizer for NewtonPcg {
             self.fitted = false;
             self.since_factor = 0;
             self.force_at_factor = force;
+            self.handed = false;
         }
         self.since_factor += 1;
         self.negative = false;
@@ -131,6 +147,7 @@ impl Minimizer for NewtonPcg {
         let mut rz = dot(&r, &z);
         let mut hd = vec![0.0; n];
         let mut inner = 0;
+        let mut met_negative = false;
         while inner < self.max_inner {
             inner += 1;
             p.hvp(&s.x, &dir, &mut hd);
@@ -146,7 +163,7 @@ impl Minimizer for NewtonPcg {
                 // dropped: at R = 100 the trial across the symmetry breaking,
                 // z = 0.25 -> 0.5, then slid into the wrinkled state within
                 // its reach and the symmetry breaking was never bracketed.)
-                self.negative = true;
+                met_negative = true;
                 break;
             }
             let alpha = rz / kappa;
@@ -169,6 +186,7 @@ impl Minimizer for NewtonPcg {
             }
         }
         self.last_inner = inner;
+        self.negative = met_negative && (self.mu == 0.0 || self.handed);
         // what DCONE_TRACE_NEWTON prints, computed only then
         let trace = std::env::var_os("DCONE_TRACE_NEWTON").is_some();
         let along = self.neutral.as_ref().filter(|nm| trace && nm.active()).map(|nm| (nm.lambda(), nm.leaves_out(&s.g), nm.along(&d)));
@@ -178,7 +196,7 @@ impl Minimizer for NewtonPcg {
         let dlen = if trace { super::problem::max_step(&d) } else { f64::NAN };
         let alpha = backtrack(p, s, d, self.max_displacement, false);
         if trace {
-            eprintln!("newton-pcg: mu {:.3e} inner {inner}{} |d| {dlen:.3e} alpha {alpha:?} soft (lambda, left out, along) {along:?}", self.mu, if self.negative { " negative curvature" } else { "" });
+            eprintln!("newton-pcg: mu {:.3e} inner {inner}{} |d| {dlen:.3e} alpha {alpha:?} soft (lambda, left out, along) {along:?}", self.mu, if met_negative { " negative curvature" } else { "" });
         }
         if alpha.is_some() {
             self.failures = 0;
