@@ -316,45 +316,46 @@ impl Model {
     }
 }
 
-/// `y = H x` for a symmetric matrix stored as its lower triangle, as the
-/// assembled Hessians are ([`crate::energy::hessian`]): an entry below the
-/// diagonal counts twice (`H[r][c]` and `H[c][r]`), one above it (inside a
-/// diagonal block) not at all.
-pub fn sparse_matvec(a: &SparseColMat<u32, f64>, x: &[f64]) -> Vec<f64> {
-    let mut y = vec![0.0; a.nrows()];
+/// Calls `f(row, col, value)` for each entry of a symmetric matrix stored
+/// as its lower triangle, as the assembled Hessians are
+/// ([`crate::energy::hessian`]): the entries on and below the diagonal (one
+/// above it, inside a diagonal block, is not part of the matrix).
+pub fn for_each_lower(a: &SparseColMat<u32, f64>, mut f: impl FnMut(usize, usize, f64)) {
     let s = a.symbolic();
     let (cp, ri, val) = (s.col_ptr(), s.row_idx(), a.val());
     for c in 0..a.ncols() {
         for k in cp[c] as usize..cp[c + 1] as usize {
             let r = ri[k] as usize;
-            if r == c {
-                y[r] += val[k] * x[c];
-            } else if r > c {
-                y[r] += val[k] * x[c];
-                y[c] += val[k] * x[r];
+            if r >= c {
+                f(r, c, val[k]);
             }
         }
     }
+}
+
+/// `y = H x` for a symmetric matrix stored as its lower triangle (see
+/// [`for_each_lower`]): an entry below the diagonal counts twice.
+pub fn sparse_matvec(a: &SparseColMat<u32, f64>, x: &[f64]) -> Vec<f64> {
+    let mut y = vec![0.0; a.nrows()];
+    for_each_lower(a, |r, c, v| {
+        y[r] += v * x[c];
+        if r != c {
+            y[c] += v * x[r];
+        }
+    });
     y
 }
 
-/// The largest absolute column sum of a symmetric matrix stored as its
-/// lower triangle (see [`sparse_matvec`]): its 1-norm.
+/// The largest absolute column sum (the 1-norm) of a symmetric matrix
+/// stored as its lower triangle.
 pub fn symmetric_norm1(a: &SparseColMat<u32, f64>) -> f64 {
     let mut sums = vec![0.0; a.ncols()];
-    let s = a.symbolic();
-    let (cp, ri, val) = (s.col_ptr(), s.row_idx(), a.val());
-    for c in 0..a.ncols() {
-        for k in cp[c] as usize..cp[c + 1] as usize {
-            let r = ri[k] as usize;
-            if r == c {
-                sums[c] += val[k].abs();
-            } else if r > c {
-                sums[c] += val[k].abs();
-                sums[r] += val[k].abs();
-            }
+    for_each_lower(a, |r, c, v| {
+        sums[c] += v.abs();
+        if r != c {
+            sums[r] += v.abs();
         }
-    }
+    });
     sums.into_iter().fold(0.0, f64::max)
 }
 
@@ -362,18 +363,11 @@ pub fn symmetric_norm1(a: &SparseColMat<u32, f64>) -> f64 {
 pub fn symmetric_dense(a: &SparseColMat<u32, f64>) -> faer::Mat<f64> {
     let n = a.ncols();
     let mut d = faer::Mat::<f64>::zeros(n, n);
-    let s = a.symbolic();
-    let (cp, ri, val) = (s.col_ptr(), s.row_idx(), a.val());
-    for c in 0..n {
-        for k in cp[c] as usize..cp[c + 1] as usize {
-            let r = ri[k] as usize;
-            if r >= c {
-                d[(r, c)] += val[k];
-                if r != c {
-                    d[(c, r)] += val[k];
-                }
-            }
+    for_each_lower(a, |r, c, v| {
+        d[(r, c)] += v;
+        if r != c {
+            d[(c, r)] += v;
         }
-    }
+    });
     d
 }
