@@ -2,7 +2,7 @@
 //! of one run's Hessian (a tool for choosing the ordering):
 //! `cargo run --release --example fill -- DIR [LEAF ...]` reads DIR's
 //! checkpoint, assembles the Hessian at its state and factorizes it with the
-//! geometric nested dissection at each leaf size (default 64), each with
+//! geometric nested dissection at each leaf size (default `ordering::LEAF`), each with
 //! faer's default supernode relaxation and with a stricter one, and with
 //! faer's AMD.
 use dcone::continuation::output::read_checkpoint;

@@ -18,8 +18,8 @@
 //! Only the lower triangle of blocks is stored (a block's row vertex at or
 //! after its column vertex; diagonal blocks whole): the factorization reads
 //! no other, and the terms emit both halves of a symmetric Hessian, so the
-//! other half's blocks are passed over (at R = 290.7: 15M stored values
-//! instead of 28M). [`crate::model::sparse_matvec`] multiplies by the
+//! other half's blocks are passed over (at R = 100: 1.80M stored values
+//! instead of 3.34M). [`crate::model::sparse_matvec`] multiplies by the
 //! symmetric matrix.
 use super::{Block, BlockSink};
 use faer::sparse::{SparseColMat, SymbolicSparseColMat};

@@ -122,7 +122,6 @@ impl Minimizer for NewtonPcg {
             self.handed = false;
         }
         self.since_factor += 1;
-        self.negative = false;
         if let Some(nm) = self.neutral.as_mut().filter(|_| !self.fitted) {
             nm.refresh(p, &s.x, &mut self.cholesky);
             self.fitted = true;
