@@ -117,14 +117,17 @@ fn the_dcone_branch_is_traced_back_to_its_end_and_its_maxwell_point() {
     let last = s.rows.last().unwrap();
     assert!(last.z >= 2.0 - 1e-9 && last.bend > last.stretch, "{last:?}");
     // at the Maxwell point the energies of the two branches are equal: the
-    // energy of each from its nearest row below, plus the work of the force
-    // (dE/dz = F, F linear between the rows)
+    // energy of each from its nearest row (below or above), plus the work of
+    // the force from there (dE/dz = F, F linear between the rows; from the
+    // row below only, the stretched branch's rows 0.29 sigma apart put its
+    // energy 0.8 % high)
     let e_at = |branch: &dyn Fn(&str) -> bool, z: f64| {
         let pts: Vec<_> = s.rows.iter().filter(|r| branch(&r.branch)).map(|r| (r.z, r.total, r.force)).collect();
         let below = pts.iter().filter(|p| p.0 <= z).max_by(|a, b| a.0.total_cmp(&b.0)).unwrap();
         let above = pts.iter().filter(|p| p.0 >= z).min_by(|a, b| a.0.total_cmp(&b.0)).unwrap();
         let f_z = below.2 + (above.2 - below.2) * (z - below.0) / (above.0 - below.0).max(1e-300);
-        below.1 + 0.5 * (below.2 + f_z) * (z - below.0)
+        let near = if z - below.0 <= above.0 - z { below } else { above };
+        near.1 + 0.5 * (near.2 + f_z) * (z - near.0)
     };
     let stretched = e_at(&|b: &str| b != "dcone" && !b.starts_with("dcone_back"), maxwell.z);
     let folded = e_at(&|b: &str| b.starts_with("dcone_back"), maxwell.z);

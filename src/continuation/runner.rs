@@ -205,7 +205,7 @@ impl<'o> Runner<'o> {
         c.reach = reach;
         c.verdict = trial::verdict(c.report.status, c.moved, reach, c.saddle());
         self.out.log(&format!(
-            "  trial h = {h:.6e}: F = {:.6} z = {:.6} {} ({} it, {:.3} from the prediction, reach {:.3}, {:.2} s) lambda_min {:.4e} ({} Lanczos{}){}{}",
+            "  trial h = {h:.6e}: F = {:.6} z = {:.6} {} ({} it, {:.3} from the prediction, predicted {predicted:.3}, reach {:.3}, {:.2} s) lambda_min {:.4e} ({} Lanczos{}){}{}",
             c.force,
             c.z,
             c.verdict.key(),
@@ -308,7 +308,11 @@ impl<'o> Runner<'o> {
     /// `x + r delta` with the largest `r <= 1` that keeps the extrapolation
     /// safe: no vertex moves more than eight times the step's tip motion
     /// (`max_dz` under force control; near a fold the tangent grows without
-    /// bound along the softening mode), and at every sample of the path,
+    /// bound along the softening mode) or [`trial::MAX_PREDICTED`] lattice
+    /// spacings, whichever is larger (past the R = 100 d-cone the flap moves
+    /// 12-25 sigma per sigma of tip z: eight tip motions cut its prediction
+    /// short and every step started 0.07-0.09 sigma from its equilibrium,
+    /// against 0.008 uncut), and at every sample of the path,
     /// taken every d/2 of the largest vertex motion, the contact energy
     /// (self-avoidance and hole) does not jump (more than doubling plus 100
     /// WCA energies), which would mean layers pushed into or through each
@@ -321,7 +325,7 @@ impl<'o> Runner<'o> {
             Control::Force => self.spec.max_dz(self.d),
             _ => step.abs(),
         };
-        let cap = 8.0 * tip_motion;
+        let cap = (8.0 * tip_motion).max(trial::MAX_PREDICTED * self.d);
         let len = max_step(&delta);
         let r_max = if len > cap { cap / len } else { 1.0 };
         // the contact terms only (stretching and bending would double the cost)

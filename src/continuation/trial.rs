@@ -34,8 +34,9 @@ pub const TRAVEL_FACTOR: f64 = 2.5;
 /// ... and it may always travel this many lattice spacings.
 pub const TRAVEL_FLOOR: f64 = 0.25;
 /// A step is shortened so that its tangent predicts no vertex to move more
-/// than this many lattice spacings.
-pub const MAX_PREDICTED: f64 = 0.5;
+/// than this many lattice spacings (0.5 before; README, Where the time
+/// goes: the steps past the d-cone).
+pub const MAX_PREDICTED: f64 = 1.0;
 /// A trial that needs more Newton iterations than this did not follow its
 /// branch smoothly. (On-branch trials from the tangent's prediction converge
 /// in at most 9 at R = 100, R_h = 25, 108 of 109; a budget of 12 cut the
