@@ -3,7 +3,7 @@
 //! **Locate.** A step whose trial did not follow the branch brackets the
 //! branch's end between the last equilibrium of the branch (`lo`) and the
 //! failed trial (`hi`). The bracket shrinks by trials from `lo`: regula
-//! falsi (Illinois) on lambda_min while `hi` is a saddle of the branch,
+//! falsi (the ITP rule, [`Falsi`]) on lambda_min while `hi` is a saddle of the branch,
 //! bisection otherwise (lambda_min jumps where a contact enters or leaves
 //! the WCA cutoff, and past a fold there is no state of the branch at all).
 //! A verdict at `hi` that may only say the step was long (no state near the
@@ -23,8 +23,8 @@
 //! snaps from a stretching-dominated state into a bending-dominated one is
 //! the paper's `dcone`; any other end is a `limit_point` (fold) or a
 //! `bifurcation`. Under displacement and arclength control, limit points of
-//! F(z) are regular points of the branch: they are located by bisection on
-//! the sign of dF/dz; the d-cone's F_c is then the largest of them on the
+//! F(z) are regular points of the branch: they are located by regula falsi
+//! (ITP, [`Falsi`]) on dF/dz; the d-cone's F_c is then the largest of them on the
 //! stretched branch, where force control leaves it.
 //!
 //! **Leave.** From a saddle, descend along its unstable mode (both signs,
@@ -117,6 +117,64 @@ impl Search {
     }
 }
 
+/// The next trial of a bracket `[lo, hi]` on a value that changes sign
+/// across it (lambda_min at an end of a branch, dF/dz at a limit point of
+/// F(z)): the ITP rule (interpolate, truncate, project; Oliveira and
+/// Takahashi, ACM TOMS 47, 2020). The regula falsi point, pushed towards the
+/// midpoint by `0.2 w^2 / w0` (so that the next trial lands past the zero
+/// and closes the bracket from the other side, which plain regula falsi
+/// never does), and kept close enough to the midpoint that the bracket
+/// reaches `tol` in at most one trial more than bisection would take.
+/// Bisection while either value is unknown or the signs do not differ.
+/// (To close [0, 1] to 1e-4, where bisection takes 14 trials: the Illinois
+/// rule before it took 13 for a linear value and 30 for a cubic one, ITP
+/// takes 6 and 15.)
+pub struct Falsi {
+    pub lo: f64,
+    pub hi: f64,
+    /// The bracket's first width, its tolerance, and the trials budgeted and taken.
+    w0: f64,
+    tol: f64,
+    n_max: i32,
+    j: i32,
+}
+
+impl Falsi {
+    /// Values `lo` and `hi` at the ends of a bracket `w0` wide, to close to `tol`.
+    pub fn new(lo: f64, hi: f64, w0: f64, tol: f64) -> Self {
+        let n_half = ((w0 / tol).log2().ceil() as i32).max(0);
+        Falsi { lo, hi, w0, tol, n_max: n_half + 1, j: 0 }
+    }
+
+    /// The next trial inside `(h_lo, h_hi)`; by regula falsi only where `interpolate`.
+    pub fn next(&mut self, h_lo: f64, h_hi: f64, interpolate: bool) -> f64 {
+        let w = h_hi - h_lo;
+        let half = h_lo + 0.5 * w;
+        let radius = (0.5 * self.tol * 2f64.powi(self.n_max - self.j) - 0.5 * w).max(0.0);
+        self.j += 1;
+        let (a, b) = (self.lo, self.hi);
+        if !(interpolate && a.is_finite() && b.is_finite() && a * b < 0.0) {
+            return half;
+        }
+        let falsi = h_lo + w * a / (a - b);
+        let toward = (half - falsi).signum();
+        let delta = 0.2 * w * w / self.w0;
+        let truncated = if delta <= (half - falsi).abs() { falsi + toward * delta } else { half };
+        let h = if (truncated - half).abs() <= radius { truncated } else { half - toward * radius };
+        h.clamp(h_lo + 1e-3 * w, h_hi - 1e-3 * w)
+    }
+
+    /// The trial became the new `lo`, with value `v`.
+    pub fn moved_lo(&mut self, v: f64) {
+        self.lo = v;
+    }
+
+    /// The trial became the new `hi`, with value `v`.
+    pub fn moved_hi(&mut self, v: f64) {
+        self.hi = v;
+    }
+}
+
 struct Failure {
     h: f64,
     c: Candidate,
@@ -190,31 +248,20 @@ impl Runner<'_> {
         let mut trials = 0;
         let mut lambdas = self.branch_history();
         lambdas.push((0.0, lo.lambda));
-        // regula falsi on lambda_min with the Illinois rule: an end kept
-        // twice in a row has its value halved
-        let mut lam_lo = lo.lambda;
-        let mut lam_hi = fails[0].c.falsi_lambda();
-        let mut kept: i8 = 0;
+        // regula falsi (ITP) on lambda_min while hi is a saddle of the
+        // branch and lo stable; bisection otherwise
+        let mut falsi = Falsi::new(lo.lambda, fails[0].c.falsi_lambda(), fails[0].h - lo.h, tol);
         while fails[0].h - lo.h > tol && trials < MAX_TRIALS {
-            let (h_hi, w) = (fails[0].h, fails[0].h - lo.h);
-            let falsi = fails[0].c.verdict == Verdict::Unstable && lam_lo > 0.0 && lam_hi < 0.0;
-            let h = if falsi { (lo.h + w * lam_lo / (lam_lo - lam_hi)).clamp(lo.h + 0.02 * w, h_hi - 0.02 * w) } else { lo.h + 0.5 * w };
+            let on_branch = fails[0].c.verdict == Verdict::Unstable && falsi.lo > 0.0 && falsi.hi < 0.0;
+            let h = falsi.next(lo.h, fails[0].h, on_branch);
             let c = self.trial(&lo, h);
             trials += 1;
             if c.verdict != Verdict::Continues {
-                lam_hi = note_failure(&mut found, h, &c);
-                if kept == 1 {
-                    lam_lo *= 0.5;
-                }
-                kept = 1;
+                falsi.moved_hi(note_failure(&mut found, h, &c));
                 fails.insert(0, Failure { h, c, from: lo.h });
                 continue;
             }
-            lam_lo = c.falsi_lambda();
-            if kept == -1 {
-                lam_hi *= 0.5;
-            }
-            kept = -1;
+            falsi.moved_lo(c.falsi_lambda());
             lo = advance_to(&mut lambdas, &mut lo_cand, h, c);
             // a verdict that may only say the step was long is tried again
             // from an anchor at least four times as close
@@ -223,7 +270,7 @@ impl Runner<'_> {
                 let r = self.trial(&lo, hf);
                 trials += 1;
                 if r.verdict != Verdict::Continues {
-                    lam_hi = note_failure(&mut found, hf, &r);
+                    falsi.hi = note_failure(&mut found, hf, &r);
                     fails[0] = Failure { h: hf, c: r, from: lo.h };
                     break;
                 }
@@ -239,9 +286,7 @@ impl Runner<'_> {
                 if fails.is_empty() {
                     return Located::Continues(r, events);
                 }
-                lam_lo = r.falsi_lambda();
-                lam_hi = fails[0].c.falsi_lambda();
-                kept = 0;
+                falsi = Falsi::new(r.falsi_lambda(), fails[0].c.falsi_lambda(), fails[0].h - hf, tol);
                 lo = advance_to(&mut lambdas, &mut lo_cand, hf, r);
             }
         }
@@ -714,8 +759,10 @@ impl Runner<'_> {
         let (mut lo_p, mut hi_p) = (Point { force: here_row.force, z: here_row.z }, Point { force: c.force, z: c.z });
         let (mut b, mut trials) = (h, 0);
         let mut best: Option<Candidate> = None;
+        // regula falsi (ITP) on dF/dz, nearly linear across the extremum
+        let mut falsi = Falsi::new(s0, c.slope, h, tol);
         while b - lo.h > tol && trials < MAX_TRIALS {
-            let m = 0.5 * (lo.h + b);
+            let m = falsi.next(lo.h, b, true);
             let t = self.trial(&lo, m);
             trials += 1;
             if t.verdict != Verdict::Continues || !t.slope.is_finite() {
@@ -724,9 +771,11 @@ impl Runner<'_> {
             let better = best.as_ref().is_none_or(|bb| if maximum { t.force > bb.force } else { t.force < bb.force });
             let p = Point { force: t.force, z: t.z };
             if t.slope * s0 > 0.0 {
+                falsi.moved_lo(t.slope);
                 lo = anchor(m, &t);
                 lo_p = p;
             } else {
+                falsi.moved_hi(t.slope);
                 b = m;
                 hi_p = p;
             }
@@ -758,7 +807,45 @@ impl Runner<'_> {
 
 #[cfg(test)]
 mod tests {
-    use super::Search;
+    use super::{Falsi, Search};
+
+    /// Trials the rule takes to close a bracket of [0, 1] on `f` to `tol`.
+    fn closes(f: impl Fn(f64) -> f64, tol: f64) -> (usize, f64, f64) {
+        let (mut lo, mut hi) = (0.0, 1.0);
+        let mut falsi = Falsi::new(f(lo), f(hi), hi - lo, tol);
+        let mut trials = 0;
+        while hi - lo > tol && trials < 100 {
+            let m = falsi.next(lo, hi, true);
+            trials += 1;
+            if f(m) * f(0.0) > 0.0 {
+                falsi.moved_lo(f(m));
+                lo = m;
+            } else {
+                falsi.moved_hi(f(m));
+                hi = m;
+            }
+        }
+        (trials, lo, hi)
+    }
+
+    #[test]
+    fn regula_falsi_closes_both_ends_of_the_bracket() {
+        // dF/dz across a maximum of F(z): nearly linear, curved a little;
+        // bisection to 1e-4 takes 14 trials
+        for (f, root) in [(Box::new(|z: f64| 0.3 - z) as Box<dyn Fn(f64) -> f64>, 0.3), (Box::new(|z: f64| 0.7 - z - 0.8 * z * z), 0.5), (Box::new(|z: f64| (0.62 - z).powi(3)), 0.62)] {
+            let (trials, lo, hi) = closes(&f, 1e-4);
+            assert!(lo <= root && root <= hi && hi - lo <= 1e-4, "[{lo}, {hi}] against {root}");
+            // never more than one trial beyond bisection's 14
+            assert!(trials <= 15, "{trials} trials");
+        }
+        // a simple root: less than half of bisection's trials
+        assert!(closes(|z| 0.5 - z - 0.8 * z * z, 1e-4).0 <= 6);
+        assert!(closes(|z| 0.3 - z, 1e-4).0 <= 6);
+        // unknown or equal signs, or no interpolation asked: bisection
+        assert_eq!(Falsi::new(f64::NAN, -1.0, 1.0, 1e-3).next(0.0, 1.0, true), 0.5);
+        assert!((Falsi::new(1.0, 2.0, 0.2, 1e-3).next(0.2, 0.4, true) - 0.3).abs() < 1e-15);
+        assert!((Falsi::new(1.0, -2.0, 0.2, 1e-3).next(0.2, 0.4, false) - 0.3).abs() < 1e-15);
+    }
 
     fn search(lambdas: &[(f64, f64)], h_hi: f64) -> Search {
         Search { trials: 0, lambdas: lambdas.to_vec(), h_hi, tangent: None }
