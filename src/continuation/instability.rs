@@ -126,9 +126,9 @@ impl Search {
 /// never does), and kept close enough to the midpoint that the bracket
 /// reaches `tol` in at most one trial more than bisection would take.
 /// Bisection while either value is unknown or the signs do not differ.
-/// (To close [0, 1] to 1e-4, where bisection takes 14 trials: the Illinois
-/// rule before it took 13 for a linear value and 30 for a cubic one, ITP
-/// takes 6 and 15.)
+/// (To close [0, 1] to 1e-4, where bisection takes 14 trials, ITP takes 6
+/// for a linear value and 15 for a cubic one; the Illinois rule before it
+/// took 30 for the cubic.)
 pub struct Falsi {
     pub lo: f64,
     pub hi: f64,
@@ -748,8 +748,8 @@ impl Runner<'_> {
     }
 
     /// A limit point of F(z) inside the accepted step to `h` (dF/dz changes
-    /// sign between the current point and `c`), by bisection on the sign of
-    /// dF/dz: the state of the extreme force found, and the point.
+    /// sign between the current point and `c`), by regula falsi on dF/dz
+    /// ([`Falsi`]): the state of the extreme force found, and the point.
     pub(super) fn locate_limit(&mut self, h: f64, c: &Candidate) -> Option<(Candidate, Critical)> {
         let tol = 0.25 * self.spec.fc_tolerance * self.control_scale();
         let s0 = self.state.slope;
@@ -832,8 +832,11 @@ mod tests {
     fn regula_falsi_closes_both_ends_of_the_bracket() {
         // dF/dz across a maximum of F(z): nearly linear, curved a little;
         // bisection to 1e-4 takes 14 trials
-        for (f, root) in [(Box::new(|z: f64| 0.3 - z) as Box<dyn Fn(f64) -> f64>, 0.3), (Box::new(|z: f64| 0.7 - z - 0.8 * z * z), 0.5), (Box::new(|z: f64| (0.62 - z).powi(3)), 0.62)] {
+        let curved_root = (-1.0 + (1.0f64 + 1.6).sqrt()) / 1.6;
+        for (f, root) in [(Box::new(|z: f64| 0.3 - z) as Box<dyn Fn(f64) -> f64>, 0.3), (Box::new(|z: f64| 0.5 - z - 0.8 * z * z), curved_root), (Box::new(|z: f64| (0.62 - z).powi(3)), 0.62)] {
             let (trials, lo, hi) = closes(&f, 1e-4);
+            // both ends moved in: the bracket closed around the zero from both sides
+            assert!(lo > 0.0 && hi < 1.0, "[{lo}, {hi}]");
             assert!(lo <= root && root <= hi && hi - lo <= 1e-4, "[{lo}, {hi}] against {root}");
             // never more than one trial beyond bisection's 14
             assert!(trials <= 15, "{trials} trials");

@@ -312,7 +312,11 @@ impl<'o> Runner<'o> {
     /// spacings, whichever is larger (past the R = 100 d-cone the flap moves
     /// 12-25 sigma per sigma of tip z: eight tip motions cut its prediction
     /// short and every step started 0.07-0.09 sigma from its equilibrium,
-    /// against 0.008 uncut), and at every sample of the path,
+    /// against 0.008 uncut). Regular steps are already held to MAX_PREDICTED d by
+    /// `clamp`, so the floor binds only trials from a bracket's anchors:
+    /// near a fold, where an anchor's tangent grows along the softening mode,
+    /// such a trial may now be extrapolated up to d (its reach grows with
+    /// it), and at every sample of the path,
     /// taken every d/2 of the largest vertex motion, the contact energy
     /// (self-avoidance and hole) does not jump (more than doubling plus 100
     /// WCA energies), which would mean layers pushed into or through each

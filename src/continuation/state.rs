@@ -128,7 +128,8 @@ pub struct Critical {
     pub overlap: f64,
     /// Dominant azimuthal wavenumber of the critical mode's z component.
     pub wavenumber: usize,
-    /// Trials that located it.
+    /// Trials that located it (bisection or regula falsi; the name is kept
+    /// for the scripts that read it).
     pub bisections: usize,
     /// How the branch was left: `+mode`, `-mode`, `random`, `snap`, or `none`.
     pub branch: String,

@@ -117,7 +117,7 @@ impl Candidate {
     /// round-off), one check stopped at 60 steps with lambda_min 2.3e-4 where
     /// its neighbours had 1e-10 and -9e-8; the regula falsi then crawled at
     /// 2 % of the bracket a trial (2 minutes each) while the Illinois rule
-    /// halved the bad value.
+    /// then in use halved the bad value.
     pub fn falsi_lambda(&self) -> f64 {
         self.stability.as_ref().filter(|s| s.converged()).map_or(f64::NAN, |s| s.lambda_min)
     }

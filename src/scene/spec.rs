@@ -121,7 +121,7 @@ pub struct RunSpec {
     pub snapshot_every: usize,
     /// Lowest Hessian eigenvalue at every accepted step (needed for `dcone` events).
     pub stability: bool,
-    /// Relative tolerance of the critical load F_c (bisection).
+    /// Relative tolerance of the critical load F_c (the bracket's width is a quarter of it).
     pub fc_tolerance: f64,
     /// Past an instability, the largest per-vertex push (sigma) along the
     /// critical mode (or a seeded random field) that leaves the unstable branch.
