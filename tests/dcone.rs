@@ -126,15 +126,13 @@ fn the_dcone_branch_is_traced_back_to_its_end_and_its_maxwell_point() {
         let below = pts.iter().filter(|p| p.0 <= z).max_by(|a, b| a.0.total_cmp(&b.0)).unwrap();
         let above = pts.iter().filter(|p| p.0 >= z).min_by(|a, b| a.0.total_cmp(&b.0)).unwrap();
         let f_z = below.2 + (above.2 - below.2) * (z - below.0) / (above.0 - below.0).max(1e-300);
-        let from = |r: &(f64, f64, f64)| r.1 + 0.5 * (r.2 + f_z) * (z - r.0);
         let near = if z - below.0 <= above.0 - z { below } else { above };
-        // the estimate, and its own error: the two rows' estimates differ by it
-        (from(near), (from(below) - from(above)).abs())
+        near.1 + 0.5 * (near.2 + f_z) * (z - near.0)
     };
-    let (stretched, err_s) = e_at(&|b: &str| b != "dcone" && !b.starts_with("dcone_back"), maxwell.z);
-    let (folded, err_f) = e_at(&|b: &str| b.starts_with("dcone_back"), maxwell.z);
-    eprintln!("energies at the Maxwell point: {stretched} (+- {err_s}) vs {folded} (+- {err_f})");
-    assert!((stretched - folded).abs() < 5e-3 * folded.abs() + err_s + err_f, "energies at the Maxwell point: {stretched} vs {folded}");
+    let stretched = e_at(&|b: &str| b != "dcone" && !b.starts_with("dcone_back"), maxwell.z);
+    let folded = e_at(&|b: &str| b.starts_with("dcone_back"), maxwell.z);
+    eprintln!("energies at the Maxwell point: {stretched} vs {folded}");
+    assert!(rel(stretched, folded) < 5e-3, "energies at the Maxwell point: {stretched} vs {folded}");
 }
 
 #[test]

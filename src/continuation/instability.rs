@@ -127,8 +127,9 @@ impl Search {
 /// reaches `tol` in at most one trial more than bisection would take.
 /// Bisection while either value is unknown or the signs do not differ.
 /// (To close [0, 1] to 1e-4, where bisection takes 14 trials, ITP takes 6
-/// for a linear value and 15 for a cubic one; the Illinois rule before it
-/// took 30 for the cubic.)
+/// for a linear value, 6 for a curved one and 15 for a cubic one; the
+/// Illinois rule before it took 4, 6 and 24: no slower on a smooth value,
+/// and bounded on a flat one.)
 pub struct Falsi {
     pub lo: f64,
     pub hi: f64,
@@ -162,16 +163,6 @@ impl Falsi {
         let truncated = if delta <= (half - falsi).abs() { falsi + toward * delta } else { half };
         let h = if (truncated - half).abs() <= radius { truncated } else { half - toward * radius };
         h.clamp(h_lo + 1e-3 * w, h_hi - 1e-3 * w)
-    }
-
-    /// The trial became the new `lo`, with value `v`.
-    pub fn moved_lo(&mut self, v: f64) {
-        self.lo = v;
-    }
-
-    /// The trial became the new `hi`, with value `v`.
-    pub fn moved_hi(&mut self, v: f64) {
-        self.hi = v;
     }
 }
 
@@ -257,11 +248,11 @@ impl Runner<'_> {
             let c = self.trial(&lo, h);
             trials += 1;
             if c.verdict != Verdict::Continues {
-                falsi.moved_hi(note_failure(&mut found, h, &c));
+                falsi.hi = note_failure(&mut found, h, &c);
                 fails.insert(0, Failure { h, c, from: lo.h });
                 continue;
             }
-            falsi.moved_lo(c.falsi_lambda());
+            falsi.lo = c.falsi_lambda();
             lo = advance_to(&mut lambdas, &mut lo_cand, h, c);
             // a verdict that may only say the step was long is tried again
             // from an anchor at least four times as close
@@ -771,11 +762,11 @@ impl Runner<'_> {
             let better = best.as_ref().is_none_or(|bb| if maximum { t.force > bb.force } else { t.force < bb.force });
             let p = Point { force: t.force, z: t.z };
             if t.slope * s0 > 0.0 {
-                falsi.moved_lo(t.slope);
+                falsi.lo = t.slope;
                 lo = anchor(m, &t);
                 lo_p = p;
             } else {
-                falsi.moved_hi(t.slope);
+                falsi.hi = t.slope;
                 b = m;
                 hi_p = p;
             }
@@ -818,10 +809,10 @@ mod tests {
             let m = falsi.next(lo, hi, true);
             trials += 1;
             if f(m) * f(0.0) > 0.0 {
-                falsi.moved_lo(f(m));
+                falsi.lo = f(m);
                 lo = m;
             } else {
-                falsi.moved_hi(f(m));
+                falsi.hi = f(m);
                 hi = m;
             }
         }
