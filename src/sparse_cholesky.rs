@@ -146,6 +146,11 @@ impl Cholesky {
         (self.ok && !self.ldlt).then_some(self.shift)
     }
 
+    /// The last factorization succeeded (an `L L^T` of any shift or an `L D L^T`).
+    pub fn factored_ok(&self) -> bool {
+        self.ok
+    }
+
     /// True when the last factorization was an (indefinite) `L D L^T`.
     pub fn is_ldlt(&self) -> bool {
         self.ldlt

@@ -106,6 +106,40 @@ fn symmetric_equilibrium_with_a_free_tip_is_a_saddle() {
     }
 }
 
+#[test]
+fn newton_raphson_returns_to_the_saddle_newton_leaves() {
+    // the saddle of the test above (the axis equilibrium with the tip free,
+    // lambda_min about -0.04), perturbed by 1e-3 sigma along its unstable
+    // mode and by 1e-6 at random (1e-4 at random, bond strains of 1e-4 and
+    // forces of 60, is outside Newton-Raphson's basin): Newton's descending
+    // steps leave it for a lower minimum; Newton-Raphson's full steps on the
+    // L D L^T return to it
+    let sc = scene("radius = 20.0", "[load]\nforce = 100.0\n");
+    let (model, x0) = generated(&sc);
+    let (x, r) = run(&model, Method::Newton, TipMode::Axis, x0, &Params { ftol: 1e-8, ..Default::default() });
+    assert_eq!(r.status, Termination::Converged, "{}", r.message);
+    let p = Problem::new(&model, TipMode::Free);
+    let s = analyze(&p, &x).unwrap();
+    assert!(s.is_saddle(1e-8), "lambda_min {}", s.lambda_min);
+    let scale = 1e-3 / s.mode.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let start: Vec<f64> = x.iter().zip(&s.mode).enumerate().map(|(i, (a, m))| a + scale * m + 1e-6 * ((i as f64) * 0.77).sin()).collect();
+    let distance = |y: &[f64]| y.iter().zip(&x).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    let params = Params { ftol: 1e-8, ..Default::default() };
+    let (xr, rr) = minimize(&p, &mut dcone::minimize::newton_raphson::NewtonRaphson::default(), start.clone(), &params, &mut |_| {});
+    assert_eq!(rr.status, Termination::Converged, "{}", rr.message);
+    assert!(rr.iterations <= 6, "Newton-Raphson took {} iterations", rr.iterations);
+    assert!(distance(&xr) < 1e-6, "Newton-Raphson ended {:.2e} sigma from the saddle", distance(&xr));
+    assert!(analyze(&p, &xr).unwrap().is_saddle(1e-8));
+    let (xn, rn) = run(&model, Method::Newton, TipMode::Free, start, &params);
+    assert_eq!(rn.status, Termination::Converged, "{}", rn.message);
+    assert!(rn.energy < r.energy - 1e-6 && distance(&xn) > 0.1, "Newton stayed at the saddle: {:.2e} sigma, energy {} vs {}", distance(&xn), rn.energy, r.energy);
+    // far from any stationary point it says so instead of wandering
+    let flat = generated(&sc).1;
+    let (_, rf) = minimize(&p, &mut dcone::minimize::newton_raphson::NewtonRaphson::default(), flat, &params, &mut |_| {});
+    assert_eq!(rf.status, Termination::Stalled, "from the flat start: {} {}", rf.status.key(), rf.message);
+    assert!(rf.iterations <= 3 && rf.message.starts_with("newton-raphson: "), "{} it: {}", rf.iterations, rf.message);
+}
+
 /// The eigenvalue `lambda_min` reports: the lowest of a positive definite
 /// Hessian, the negative one nearest zero of an indefinite one.
 fn reported(eigenvalues: &[f64]) -> f64 {

@@ -58,6 +58,9 @@ pub struct Runner<'o> {
     step_start: crate::profile::Snapshot,
     /// The reference sheet's mirror symmetry about the x axis, if it has one.
     pub(super) mirror: Option<super::mirror::Mirror>,
+    /// Trials are a bracket's ([`Runner::locate`]): each first tries
+    /// Newton-Raphson to the branch's stationary point ([`Runner::trial`]).
+    bracketing: bool,
 }
 
 impl<'o> Runner<'o> {
@@ -106,7 +109,7 @@ impl<'o> Runner<'o> {
             }
         }
         let mirror = super::mirror::Mirror::of(&model.mesh.positions, d);
-        Runner { spec, model, settings, state, d, rings, thresholds, out, started: std::time::Instant::now(), seconds_before, step_start: crate::profile::snapshot(), mirror }
+        Runner { spec, model, settings, state, d, rings, thresholds, out, started: std::time::Instant::now(), seconds_before, step_start: crate::profile::snapshot(), mirror, bracketing: false }
     }
 
     /// Writes the checkpoint (and the outputs derived from it), with the time so far.
@@ -197,10 +200,11 @@ impl<'o> Runner<'o> {
         let reach = trial::reach(predicted, self.d);
         let branch = self.state.branch.clone();
         let t0 = std::time::Instant::now();
-        let neutral = self.soft_mode(from, reach);
+        let corrected = self.correct(&start, target, &branch, reach);
+        let neutral = self.soft_mode(from, reach).filter(|_| corrected.is_none());
         let handed = neutral.is_some();
         *self.settings.neutral.borrow_mut() = neutral;
-        let mut c = self.evaluate(&start, target, &branch, Some(trial::travel(reach, self.d)));
+        let mut c = corrected.unwrap_or_else(|| self.evaluate(&start, target, &branch, Some(trial::travel(reach, self.d))));
         *self.settings.neutral.borrow_mut() = None;
         c.reach = reach;
         c.verdict = trial::verdict(c.report.status, c.moved, reach, c.saddle());
@@ -225,6 +229,32 @@ impl<'o> Runner<'o> {
             if c.verdict == Verdict::Failed { format!(": {} ({})", c.report.status.key(), c.report.message) } else { String::new() }
         ));
         c
+    }
+
+    /// A bracket's trial first converges Newton-Raphson from the prediction
+    /// to the branch's state at the trial's control, a minimum or a saddle
+    /// ([`crate::minimize::newton_raphson`]; at most
+    /// [`trial::CORRECTOR_ITERATIONS`], never farther than the reach): the
+    /// bracket needs that state's stability, and past a subcritical
+    /// bifurcation the minimizer's descending steps drift along the
+    /// unstable mode to their iteration limit instead. None (the trial then
+    /// minimizes as any other) where it does not converge, or under
+    /// arclength control, whose corrector is its own.
+    fn correct(&mut self, start: &[f64], target: Target, branch: &str, reach: f64) -> Option<Candidate> {
+        if !self.bracketing || !self.spec.stability || matches!(target, Target::Arclength { .. }) {
+            return None;
+        }
+        let max_iterations = self.settings.params.max_iterations;
+        self.settings.params.max_iterations = trial::CORRECTOR_ITERATIONS;
+        self.settings.stationary.set(true);
+        let c = self.evaluate(start, target, branch, Some(reach));
+        self.settings.stationary.set(false);
+        self.settings.params.max_iterations = max_iterations;
+        if c.converged() && c.stability.is_some() {
+            return Some(c);
+        }
+        self.out.log(&format!("  Newton-Raphson from the prediction: {} after {} it ({}); minimizing", c.report.status.key(), c.report.iterations, c.report.message));
+        None
     }
 
     /// The soft mode a trial from `from` (its reach `reach`) hands to its
@@ -570,7 +600,9 @@ impl<'o> Runner<'o> {
                 }
                 _ => {
                     self.out.log(&format!("step {h:.4e} from F = {} z = {}: {}; locating where the branch ends", self.state.here.force, self.state.here.z, c.verdict.key()));
+                    self.bracketing = true;
                     let located = crate::profile::timed(crate::profile::Phase::Bracketing, || self.locate(h, c));
+                    self.bracketing = false;
                     match located {
                         super::instability::Located::Continues(c, events) => {
                             // the branch goes on, curved at this step size

@@ -38,6 +38,11 @@ pub struct Settings {
     /// to that trial's minimizer ([`crate::minimize::neutral`]); set by
     /// `Runner::trial` for one solve.
     pub neutral: std::cell::RefCell<Option<crate::minimize::neutral::Neutral>>,
+    /// The solves run Newton-Raphson to the nearest stationary point
+    /// ([`crate::minimize::newton_raphson`]) instead of the method: set by
+    /// `Runner::trial` for a bracket's trials, whose question is whether the
+    /// branch's state at the trial's control is a minimum or a saddle.
+    pub stationary: std::cell::Cell<bool>,
 }
 
 pub struct Solved {
@@ -89,12 +94,15 @@ pub fn solve_observed(model: &mut Model, s: &Settings, start: &[f64], target: Ta
         }
         _ => {
             let p = problem(model, s, &target);
-            let mut m = s.method.build();
+            let mut m: Box<dyn crate::minimize::Minimizer> =
+                if s.stationary.get() { Box::new(crate::minimize::newton_raphson::NewtonRaphson::default()) } else { s.method.build() };
             if let Some(f) = s.factor.borrow_mut().take() {
                 m.warm(f);
             }
-            if let Some(v) = s.neutral.borrow_mut().take() {
-                m.neutral(v);
+            if !s.stationary.get() {
+                if let Some(v) = s.neutral.borrow_mut().take() {
+                    m.neutral(v);
+                }
             }
             let r = minimize(&p, m.as_mut(), x, &s.params, observer);
             if let Some(f) = m.take_factor() {
@@ -127,6 +135,7 @@ impl Settings {
             z_tip0: model.mesh.positions[3 * model.tip() + 2],
             factor: Default::default(),
             neutral: Default::default(),
+            stationary: Default::default(),
         }
     }
 }

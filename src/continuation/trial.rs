@@ -45,6 +45,11 @@ pub const MAX_PREDICTED: f64 = 1.0;
 /// symmetry breaking under displacement control by 0.8 %: not kept.)
 pub const MAX_ITERATIONS: usize = 30;
 
+/// A bracket's trial gives Newton-Raphson from its prediction this many
+/// iterations to reach the branch's stationary point before it minimizes
+/// instead (`Runner::correct`).
+pub const CORRECTOR_ITERATIONS: usize = 6;
+
 /// How a trial step ended.
 #[derive(Copy, Clone, Debug, PartialEq, Eq)]
 pub enum Verdict {

@@ -10,6 +10,7 @@ pub mod line_search;
 pub mod newton;
 pub mod newton_cg;
 pub mod newton_pcg;
+pub mod newton_raphson;
 pub mod neutral;
 pub mod preconditioner;
 pub mod problem;
