@@ -130,6 +130,21 @@ fn newton_raphson_returns_to_the_saddle_newton_leaves() {
     assert!(rr.iterations <= 6, "Newton-Raphson took {} iterations", rr.iterations);
     assert!(distance(&xr) < 1e-6, "Newton-Raphson ended {:.2e} sigma from the saddle", distance(&xr));
     assert!(analyze(&p, &xr).unwrap().is_saddle(1e-8));
+    // handed a shifted (positive definite) factor of the saddle's Hessian,
+    // as a check beside a crossing leaves one, it takes no chord step on it
+    // (whose component along the unstable mode points away from the saddle);
+    // handed the saddle's own L D L^T, it does
+    for ldlt in [false, true] {
+        let mut chol = dcone::sparse_cholesky::Cholesky::default();
+        let mut h = p.hessian(&x);
+        assert!(if ldlt { chol.factor_ldlt(&mut h, 0.0, &x) } else { chol.factor(&mut h, 0.1, &x) });
+        chol.tag = Some(dcone::sparse_cholesky::fingerprint(&x, &p.free));
+        let mut nr = dcone::minimize::newton_raphson::NewtonRaphson::default();
+        dcone::minimize::Minimizer::warm(&mut nr, chol);
+        let (xh, rh) = minimize(&p, &mut nr, start.clone(), &params, &mut |_| {});
+        assert_eq!(rh.status, Termination::Converged, "handed {}: {}", if ldlt { "L D L^T" } else { "shifted L L^T" }, rh.message);
+        assert!(distance(&xh) < 1e-6 && rh.iterations <= 6, "handed a factor: {} iterations, {:.2e} sigma from the saddle", rh.iterations, distance(&xh));
+    }
     let (xn, rn) = run(&model, Method::Newton, TipMode::Free, start, &params);
     assert_eq!(rn.status, Termination::Converged, "{}", rn.message);
     assert!(rn.energy < r.energy - 1e-6 && distance(&xn) > 0.1, "Newton stayed at the saddle: {:.2e} sigma, energy {} vs {}", distance(&xn), rn.energy, r.energy);

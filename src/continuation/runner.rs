@@ -250,7 +250,9 @@ impl<'o> Runner<'o> {
         let c = self.evaluate(start, target, branch, Some(reach));
         self.settings.stationary.set(false);
         self.settings.params.max_iterations = max_iterations;
-        if c.converged() && c.stability.is_some() {
+        // (under displacement control the distance is from the prediction,
+        // whose tip the guard may have left short of the target)
+        if c.converged() && c.stability.is_some() && c.moved <= reach {
             return Some(c);
         }
         self.out.log(&format!("  Newton-Raphson from the prediction: {} after {} it ({}); minimizing", c.report.status.key(), c.report.iterations, c.report.message));

@@ -40,7 +40,7 @@ pub struct Settings {
     pub neutral: std::cell::RefCell<Option<crate::minimize::neutral::Neutral>>,
     /// The solves run Newton-Raphson to the nearest stationary point
     /// ([`crate::minimize::newton_raphson`]) instead of the method: set by
-    /// `Runner::trial` for a bracket's trials, whose question is whether the
+    /// `Runner::correct` for a bracket's trials, whose question is whether the
     /// branch's state at the trial's control is a minimum or a saddle.
     pub stationary: std::cell::Cell<bool>,
 }

@@ -5,14 +5,16 @@
 //! few iterations, where [`super::newton::Newton`], whose shifted steps
 //! descend, drifts along the unstable mode for dozens of iterations before
 //! it leaves or gives up. Its first step is a chord step on a handed-over
-//! factor (the continuation's last second-order check) and later ones
-//! reuse their last factor, while such steps contract the force. It runs
+//! unshifted factor (the continuation's last second-order check), and later
+//! ones reuse their last factor, while such steps contract the force
+//! fourfold, as [`super::newton::Newton`]'s do. It runs
 //! in the one driver loop ([`super::driver::minimize`]) for its stopping
 //! rules, and it gives up
-//! early (as `stalled`, with the reason) when its steps stop contracting
-//! the force, so that a start outside its basin costs a few iterations.
+//! early (as `stalled`, with the reason) when a step on a fresh factor
+//! does not halve the largest force, so that a start outside its basin costs a few iterations.
 use super::driver::{Minimizer, State, Step, Termination};
 use super::problem::{axpy, max_force, max_step, norm, Problem};
+use super::newton::{CHORD_CAP, CHORD_CONTRACTION};
 use crate::sparse_cholesky::Cholesky;
 
 /// Each step must cut the largest force by at least this factor (Newton's
@@ -56,17 +58,20 @@ impl Minimizer for NewtonRaphson {
     fn step(&mut self, p: &Problem, s: &mut State) -> Step {
         let fail = |why: String| Step::Fail(Termination::Stalled, format!("newton-raphson: {why}"));
         // a chord step on the handed-over factor (the last second-order
-        // check's, of a nearby state) or on this run's last one, while such
-        // steps contract the force; a fresh L D L^T of this iterate's
-        // Hessian otherwise
+        // check's, of a nearby state) when it is an unshifted factor of this
+        // problem's Hessian, or on this minimization's last factor while its
+        // steps contract the force by CHORD_CONTRACTION; a fresh L D L^T of
+        // this iterate's Hessian otherwise. (A shifted factor's step along a
+        // mode whose eigenvalue is below the shift, the one going unstable in
+        // a bracket, points away from the saddle.)
+        let exact = self.cholesky.factored_ok() && (self.cholesky.is_ldlt() || self.cholesky.factored_shift() == Some(0.0));
         let handed = s.iteration == 0 && self.cholesky.tag.is_some_and(|(_, free)| free == crate::sparse_cholesky::free_fingerprint(&p.free));
-        let chord = (handed || (s.iteration > 0 && self.reuse)) && self.cholesky.factored_ok();
+        let chord = exact && (handed || (s.iteration > 0 && self.reuse));
         self.reuse = false;
-        self.cholesky.tag = None;
         if chord {
-            if let Ok(Some(step)) = self.take(p, s, true) {
-                self.reuse = true;
-                return step;
+            if let Ok(Some(ratio)) = self.take(p, s, true) {
+                self.reuse = ratio <= CHORD_CONTRACTION;
+                return Step::Continue;
             }
         }
         let mut h = p.hessian(&s.x);
@@ -78,9 +83,9 @@ impl Minimizer for NewtonRaphson {
             return fail("the Hessian's L D L^T met a zero pivot (a singular Hessian: the start sits on a fold or bifurcation)".into());
         }
         match self.take(p, s, false) {
-            Ok(Some(step)) => {
-                self.reuse = true;
-                step
+            Ok(Some(ratio)) => {
+                self.reuse = ratio <= CHORD_CONTRACTION;
+                Step::Continue
             }
             Ok(None) => unreachable!("a fresh factor's step is taken or failed"),
             Err(why) => fail(why),
@@ -90,10 +95,12 @@ impl Minimizer for NewtonRaphson {
 
 impl NewtonRaphson {
     /// The step `-H^{-1} g` on the held factor (one refinement against the
-    /// exact Hessian-vector product); `Ok(Some)` when taken, `Ok(None)` when
-    /// a chord step (`chord`) did not contract the force (refactorize),
-    /// `Err` with the reason when a fresh factor's step fails.
-    fn take(&mut self, p: &Problem, s: &mut State, chord: bool) -> Result<Option<Step>, String> {
+    /// exact Hessian-vector product); `Ok(Some(ratio))` when taken (the
+    /// largest force's ratio after to before), `Ok(None)` when a chord step
+    /// (`chord`) was longer than [`CHORD_CAP`] or did not contract the force
+    /// by [`CHORD_CONTRACTION`] (refactorize), `Err` with the reason when a
+    /// fresh factor's step fails.
+    fn take(&mut self, p: &Problem, s: &mut State, chord: bool) -> Result<Option<f64>, String> {
         let reject = |why: String| if chord { Ok(None) } else { Err(why) };
         let mut d: Vec<f64> = s.g.iter().map(|v| -v).collect();
         self.cholesky.solve(&mut d);
@@ -110,6 +117,9 @@ impl NewtonRaphson {
             return Err(format!("the unpivoted L D L^T solve is inaccurate (residual {:.1e} of the force's {:.1e})", r0, norm(&s.g)));
         }
         let len = max_step(&d);
+        if chord && !(len <= CHORD_CAP) {
+            return Ok(None);
+        }
         if !(len <= self.max_displacement) {
             return reject(format!("the step moves a vertex {len:.3} sigma, more than {:.3}: not near a stationary point", self.max_displacement));
         }
@@ -122,12 +132,12 @@ impl NewtonRaphson {
         let mut g = vec![0.0; d.len()];
         let e = p.energy_gradient(&x, &mut g);
         let after = max_force(&g);
-        if !(after <= CONTRACTION * before) {
+        if !(after <= if chord { CHORD_CONTRACTION } else { CONTRACTION } * before) {
             return reject(format!("a step took the largest force from {before:.3e} to {after:.3e}: outside its basin"));
         }
         s.x = x;
         s.e = e;
         s.g = g;
-        Ok(Some(Step::Continue))
+        Ok(Some(after / before))
     }
 }
