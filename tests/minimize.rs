@@ -81,6 +81,16 @@ fn newton_minimum_matches_lammps_cg_minimum() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// R = 20, R_h = 10, F = 100: the equilibrium with the tip held on the axis
+/// (its scene, model, state and report).
+fn axis_equilibrium() -> (dcone::Scene, Model, Vec<f64>, Report) {
+    let sc = scene("radius = 20.0", "[load]\nforce = 100.0\n");
+    let (model, x0) = generated(&sc);
+    let (x, r) = run(&model, Method::Newton, TipMode::Axis, x0, &Params { ftol: 1e-8, ..Default::default() });
+    assert_eq!(r.status, Termination::Converged, "{}", r.message);
+    (sc, model, x, r)
+}
+
 #[test]
 fn symmetric_equilibrium_with_a_free_tip_is_a_saddle() {
     // R = 20, R_h = 10, F = 100: measured with an independent Newton solver,
@@ -89,10 +99,7 @@ fn symmetric_equilibrium_with_a_free_tip_is_a_saddle() {
     // one with the tip free too (a minimization with the tip free reaches
     // the saddle only while round-off keeps the mirror symmetry exact, and
     // a different fill-reducing order of the factor leaves it).
-    let sc = scene("radius = 20.0", "[load]\nforce = 100.0\n");
-    let (model, x0) = generated(&sc);
-    let (x, r) = run(&model, Method::Newton, TipMode::Axis, x0, &Params { ftol: 1e-8, ..Default::default() });
-    assert_eq!(r.status, Termination::Converged, "{}", r.message);
+    let (_, model, x, _) = axis_equilibrium();
     let free_force = true_max_force(&model, TipMode::Free, &x);
     assert!(free_force < 1e-7, "the axis equilibrium has a lateral tip force {free_force:e}");
     for (tip, saddle) in [(TipMode::Axis, false), (TipMode::Free, true)] {
@@ -114,10 +121,7 @@ fn newton_raphson_returns_to_the_saddle_newton_leaves() {
     // forces of 60, is outside Newton-Raphson's basin): Newton's descending
     // steps leave it for a lower minimum; Newton-Raphson's full steps on the
     // L D L^T return to it
-    let sc = scene("radius = 20.0", "[load]\nforce = 100.0\n");
-    let (model, x0) = generated(&sc);
-    let (x, r) = run(&model, Method::Newton, TipMode::Axis, x0, &Params { ftol: 1e-8, ..Default::default() });
-    assert_eq!(r.status, Termination::Converged, "{}", r.message);
+    let (sc, model, x, r) = axis_equilibrium();
     let p = Problem::new(&model, TipMode::Free);
     let s = analyze(&p, &x).unwrap();
     assert!(s.is_saddle(1e-8), "lambda_min {}", s.lambda_min);
