@@ -430,6 +430,10 @@ impl Runner<'_> {
                 Some((k, _, v)) => ev.with(k, v),
                 None => ev,
             };
+            // a branch that starts beside the symmetric state: its first
+            // step follows the square-root law of a pitchfork
+            self.state.origin = (crit.mechanism == "supercritical_bifurcation" || distance(&switched.x, &hi.x) <= trial::travel(hi.reach, self.d))
+                .then(|| (switched.branch.clone(), hi.x.clone()));
             self.state.symmetry_breaking = Some(crit);
             return self.accept(switched, vec![ev]);
         }

@@ -6,7 +6,8 @@
 //! per control (force, displacement, or the [`arclength`] corrector);
 //! [`azimuthal`] measures how far a shape is from axisymmetric; [`events`]
 //! finds events in the accepted rows ([`curve`]); [`output`] writes files
-//! and progress; [`plots`] draws the curve.
+//! and progress; [`plots`] draws the curve; [`pitchfork`] predicts the
+//! first step of a branch born at a pitchfork.
 pub mod arclength;
 pub mod azimuthal;
 pub mod curve;
@@ -15,6 +16,7 @@ pub mod hysteresis;
 pub mod instability;
 pub mod mirror;
 pub mod output;
+pub mod pitchfork;
 pub mod plots;
 pub mod runner;
 pub mod solve;

@@ -76,6 +76,7 @@ impl<'o> Runner<'o> {
             x: model.mesh.positions.clone(),
             here: Point { force: 0.0, z: 0.0 },
             x_prev: None,
+            origin: None,
             before: None,
             tangent: None,
             slope: f64::NAN,
@@ -277,6 +278,16 @@ impl<'o> Runner<'o> {
         from.mode.as_ref().filter(|_| soft).map(|m| crate::minimize::neutral::Neutral::new(m.clone(), ftol, lambda_max))
     }
 
+    /// The symmetric state the current branch was born from at a pitchfork,
+    /// while the current point is the branch's first state (under force or
+    /// displacement control).
+    pub(super) fn pitchfork_origin(&self) -> Option<&[f64]> {
+        match &self.state.origin {
+            Some((branch, x_sym)) if *branch == self.state.branch && self.state.x_prev.is_none() && self.spec.control != Control::Arclength => Some(x_sym),
+            _ => None,
+        }
+    }
+
     /// The current point as an anchor.
     pub fn here_anchor(&self) -> Anchor {
         let lambda = self.state.rows.get(self.state.here_row).map_or(f64::NAN, |r| r.lambda_min);
@@ -310,6 +321,10 @@ impl<'o> Runner<'o> {
         let x = &from.x;
         let control = self.spec.control;
         let delta: Option<Vec<f64>> = match (&from.tangent, control) {
+            (Some(t), Control::Force | Control::Displacement) if from.h == 0.0 && self.pitchfork_origin().is_some() => {
+                let x_sym = self.pitchfork_origin().expect("origin");
+                Some(super::pitchfork::motion(x, x_sym, t, s).unwrap_or_else(|| t.iter().map(|v| s * v).collect()))
+            }
             (Some(t), Control::Force | Control::Displacement) => Some(t.iter().map(|v| s * v).collect()),
             // the secant from the current point to a nearer anchor
             _ if from.h > 0.0 => Some(x.iter().zip(&self.state.x).map(|(a, b)| step / from.h * (a - b)).collect()),
@@ -437,6 +452,9 @@ impl<'o> Runner<'o> {
         self.model.check_intersections(&c.x, &format!("the equilibrium at F = {} z = {} that would have been step {}", c.force, c.z, self.state.rows.len()))?;
         let row = self.row(&c);
         let branch_changed = c.branch != self.state.branch;
+        if !branch_changed {
+            self.state.origin = None;
+        }
         if branch_changed {
             self.state.branch_limit = None;
         }
@@ -527,7 +545,16 @@ impl<'o> Runner<'o> {
     fn clamp(&self, h: f64) -> f64 {
         let here = self.state.here;
         let rate = self.state.tangent.as_ref().map_or(0.0, |t| max_step(t));
-        let h = if rate > 0.0 { h.min(trial::MAX_PREDICTED * self.d / rate) } else { h };
+        let cap = trial::MAX_PREDICTED * self.d;
+        let born = match (self.pitchfork_origin(), &self.state.tangent) {
+            (Some(x_sym), Some(t)) if self.state.direction > 0.0 => super::pitchfork::largest_step(&self.state.x, x_sym, t, h, cap),
+            _ => None,
+        };
+        let h = match born {
+            Some(hb) => hb,
+            None if rate > 0.0 => h.min(cap / rate),
+            None => h,
+        };
         let room = if self.state.trace_back.is_some() {
             match self.spec.control {
                 Control::Force => here.force - self.spec.start,

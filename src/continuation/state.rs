@@ -36,6 +36,12 @@ pub struct RunState {
     /// dF/dz along the branch at `x` (NaN when unknown).
     #[serde(with = "crate::io::nan_as_null")]
     pub slope: f64,
+    /// Where the current branch was born at a pitchfork (the symmetry
+    /// breaking, supercritical): its name and the symmetric state the run
+    /// left at the same control, kept while `x` is the branch's first state,
+    /// whose first step [`super::pitchfork`] predicts.
+    #[serde(default)]
+    pub origin: Option<(String, Vec<f64>)>,
     /// The lowest eigenvector at `x` (the critical mode where a branch ends there).
     pub mode: Option<Vec<f64>>,
     /// The row of `x` in `rows`.
