@@ -6,7 +6,7 @@
 //! narrows, while the state itself moves little. A tangent prediction then
 //! overshoots by most of its length (at R = 100, R_h = 25: predicted
 //! 1.12 sigma for a step of 3.6e-3 sigma of tip z, the equilibrium 1.06
-//! sigma from it; the bracket that followed took 45 s to find the branch
+//! sigma from it; the bracket that followed took 49 s to find the branch
 //! continuing). Here the tangent `t` at the first state `x1` is split into
 //! its part along the asymmetric displacement `e = x1 - x_sym` from the
 //! symmetric state at the same control and the rest; the first gives
@@ -31,28 +31,25 @@ fn split(x1: &[f64], x_sym: &[f64], t: &[f64]) -> Option<(f64, Vec<f64>, Vec<f64
     Some((k, t_perp, e))
 }
 
+/// `s t_perp + (sqrt(1 + 2 k s) - 1) e` (with `1 + 2 k s > 0`).
+fn law(k: f64, t_perp: &[f64], e: &[f64], s: f64) -> Vec<f64> {
+    let r = (1.0 + 2.0 * k * s).sqrt() - 1.0;
+    t_perp.iter().zip(e).map(|(tp, ei)| s * tp + r * ei).collect()
+}
+
 /// The motion `s t_perp + (sqrt(1 + 2 k s) - 1) e` of a step `s` of the
 /// control, or None where the square-root law does not apply (the tangent
 /// does not grow the asymmetry, or `s` goes back past the bifurcation).
 pub fn motion(x1: &[f64], x_sym: &[f64], t: &[f64], s: f64) -> Option<Vec<f64>> {
     let (k, t_perp, e) = split(x1, x_sym, t)?;
-    let grow = 1.0 + 2.0 * k * s;
-    if !(grow > 0.0) {
-        return None;
-    }
-    let r = grow.sqrt() - 1.0;
-    Some(t_perp.iter().zip(&e).map(|(tp, ei)| s * tp + r * ei).collect())
+    (1.0 + 2.0 * k * s > 0.0).then(|| law(k, &t_perp, &e, s))
 }
 
 /// The largest step `s <= h` (> 0) whose motion moves no vertex more than
 /// `cap`, or None where the law does not apply.
 pub fn largest_step(x1: &[f64], x_sym: &[f64], t: &[f64], h: f64, cap: f64) -> Option<f64> {
     let (k, t_perp, e) = split(x1, x_sym, t)?;
-    let moved = |s: f64| -> f64 {
-        let r = (1.0 + 2.0 * k * s).sqrt() - 1.0;
-        let m: Vec<f64> = t_perp.iter().zip(&e).map(|(tp, ei)| s * tp + r * ei).collect();
-        max_step(&m)
-    };
+    let moved = |s: f64| max_step(&law(k, &t_perp, &e, s));
     if moved(h) <= cap {
         return Some(h);
     }

@@ -320,12 +320,12 @@ impl<'o> Runner<'o> {
         let s = self.state.direction * step;
         let x = &from.x;
         let control = self.spec.control;
+        // from a branch's first state past a pitchfork, its square-root law
+        let origin = if from.h == 0.0 { self.pitchfork_origin() } else { None };
         let delta: Option<Vec<f64>> = match (&from.tangent, control) {
-            (Some(t), Control::Force | Control::Displacement) if from.h == 0.0 && self.pitchfork_origin().is_some() => {
-                let x_sym = self.pitchfork_origin().expect("origin");
-                Some(super::pitchfork::motion(x, x_sym, t, s).unwrap_or_else(|| t.iter().map(|v| s * v).collect()))
+            (Some(t), Control::Force | Control::Displacement) => {
+                Some(origin.and_then(|x_sym| super::pitchfork::motion(x, x_sym, t, s)).unwrap_or_else(|| t.iter().map(|v| s * v).collect()))
             }
-            (Some(t), Control::Force | Control::Displacement) => Some(t.iter().map(|v| s * v).collect()),
             // the secant from the current point to a nearer anchor
             _ if from.h > 0.0 => Some(x.iter().zip(&self.state.x).map(|(a, b)| step / from.h * (a - b)).collect()),
             (None, Control::Displacement | Control::Arclength) | (Some(_), Control::Arclength) => match (&self.state.x_prev, self.state.before) {
@@ -452,11 +452,10 @@ impl<'o> Runner<'o> {
         self.model.check_intersections(&c.x, &format!("the equilibrium at F = {} z = {} that would have been step {}", c.force, c.z, self.state.rows.len()))?;
         let row = self.row(&c);
         let branch_changed = c.branch != self.state.branch;
-        if !branch_changed {
-            self.state.origin = None;
-        }
         if branch_changed {
             self.state.branch_limit = None;
+        } else {
+            self.state.origin = None;
         }
         self.state.branch = c.branch.clone();
         let prev_row = self.state.here_row;
