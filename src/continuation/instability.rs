@@ -10,7 +10,8 @@
 //! prediction) is tried again from every nearer `lo`: a branch that goes on
 //! through `hi` was only curved, and a different state found there on the
 //! way is reported as `branch_found`. The bracket ends `fc_tolerance / 4`
-//! wide (relative), so its midpoint is within `fc_tolerance`.
+//! wide (relative), so its midpoint is within `fc_tolerance`
+//! (`slide_tolerance` past the d-cone and its trace-back, where it is set).
 //!
 //! **Classify.** The critical mode (the saddle's lowest eigenvector at
 //! `hi`, or the last stable one's at `lo`) against the branch's tangent
@@ -227,7 +228,7 @@ impl Runner<'_> {
     /// Brackets the end of the branch between the current point and the
     /// failed trial `bad` at `h_bad` (see the module docs).
     pub(super) fn locate(&mut self, h_bad: f64, bad: Candidate) -> Located {
-        let tol = 0.25 * self.spec.fc_tolerance * self.control_scale();
+        let tol = 0.25 * self.located_tolerance() * self.control_scale();
         let mut lo = self.here_anchor();
         let mut lo_cand: Option<Candidate> = None;
         let mut found: Vec<(f64, Candidate)> = Vec::new();
@@ -564,6 +565,7 @@ impl Runner<'_> {
     /// the Maxwell point of the two branches, then the forward run resumes.
     pub(super) fn finish_trace_back(&mut self, end: Option<Critical>) -> crate::error::Result<()> {
         let Some(r) = self.state.trace_back.take() else { return Ok(()) };
+        self.state.predicted_cap = None;
         let force_control = self.spec.control == Control::Force;
         let sample = |row: &super::curve::Row| {
             if force_control {
@@ -746,7 +748,7 @@ impl Runner<'_> {
     /// sign between the current point and `c`), by regula falsi on dF/dz
     /// ([`Falsi`]): the state of the extreme force found, and the point.
     pub(super) fn locate_limit(&mut self, h: f64, c: &Candidate) -> Option<(Candidate, Critical)> {
-        let tol = 0.25 * self.spec.fc_tolerance * self.control_scale();
+        let tol = 0.25 * self.located_tolerance() * self.control_scale();
         let s0 = self.state.slope;
         let maximum = s0 > 0.0;
         let here_row = self.state.rows[self.state.here_row].clone();

@@ -48,6 +48,11 @@ impl RunSpec {
         if !(self.fc_tolerance.is_finite() && self.fc_tolerance > 0.0 && self.fc_tolerance < 0.5) {
             return Err(Error::invalid("run.fc_tolerance", self.fc_tolerance, "0 < fc_tolerance < 0.5"));
         }
+        if let Some(t) = self.slide_tolerance {
+            if !(t.is_finite() && t > 0.0 && t < 0.5) {
+                return Err(Error::invalid("run.slide_tolerance", t, "0 < slide_tolerance < 0.5"));
+            }
+        }
         positive("run.perturbation", self.perturbation)?;
         if let Some(f) = self.force_scale {
             positive("run.force_scale", f)?;
