@@ -93,6 +93,29 @@ fn force_displacement_and_arclength_control_find_one_dcone() {
 }
 
 #[test]
+fn slide_tolerance_coarsens_only_the_brackets_past_the_dcone() {
+    let base = "control = \"displacement\"\nstart = 0.2\nstep = 0.1\nmax_step = 0.4\nmax_z = 2.4\ntrace_back = false";
+    let fine = run(&with_run("quickstart.toml", base), "slide_fine");
+    let tol = 0.02;
+    let coarse = run(&with_run("quickstart.toml", &format!("{base}\nslide_tolerance = {tol}")), "slide_coarse");
+    // everything up to and including the d-cone is the same run
+    let (a, b) = (fine.dcone.clone().expect("a d-cone"), coarse.dcone.clone().expect("a d-cone"));
+    assert_eq!((a.force, a.z), (b.force, b.z));
+    assert_eq!(fine.symmetry_breaking.as_ref().map(|c| c.force), coarse.symmetry_breaking.as_ref().map(|c| c.force));
+    // the jump past it (z = 2.278): found by both, the coarse bracket within
+    // its own tolerance of the fine one, in fewer trials
+    let jump = |s: &RunState| events(s, "jump").into_iter().find(|e| e.force > 5e4 && e.z > 2.0).cloned().unwrap_or_else(|| panic!("no jump past the d-cone: {:?}", s.events));
+    let (jf, jc) = (jump(&fine), jump(&coarse));
+    eprintln!("jump at z = {} ({} trials) and {} ({} trials)", jf.z, detail(&jf, "bisections"), jc.z, detail(&jc, "bisections"));
+    let width = |e: &dcone::continuation::events::Event| detail(e, "z_hi") - detail(e, "z_lo");
+    assert!(width(&jf) <= 0.25 * 1e-3 * jf.z * (1.0 + 1e-9), "{:?}", jf.details);
+    assert!(width(&jc) <= 0.25 * tol * jc.z * (1.0 + 1e-9), "{:?}", jc.details);
+    assert!(width(&jc) > width(&jf), "the coarse bracket is the wider");
+    assert!(rel(jc.z, jf.z) <= tol, "{} vs {}", jc.z, jf.z);
+    assert!(detail(&jc, "bisections") < detail(&jf, "bisections"));
+}
+
+#[test]
 fn the_dcone_branch_is_traced_back_to_its_end_and_its_maxwell_point() {
     let text = problem_text("hysteresis.toml").replace("max_z = 2.6", "max_z = 2.0");
     let scene = Scene::from_toml(&text).unwrap();

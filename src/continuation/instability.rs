@@ -565,7 +565,6 @@ impl Runner<'_> {
     /// the Maxwell point of the two branches, then the forward run resumes.
     pub(super) fn finish_trace_back(&mut self, end: Option<Critical>) -> crate::error::Result<()> {
         let Some(r) = self.state.trace_back.take() else { return Ok(()) };
-        self.state.predicted_cap = None;
         let force_control = self.spec.control == Control::Force;
         let sample = |row: &super::curve::Row| {
             if force_control {

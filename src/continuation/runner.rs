@@ -99,7 +99,6 @@ impl<'o> Runner<'o> {
             seconds: 0.0,
             profile: Vec::new(),
             ordering: None,
-            predicted_cap: None,
         });
         let seconds_before = state.seconds;
         // a resumed run rebuilds the factor the interrupted one had kept
@@ -189,7 +188,7 @@ impl<'o> Runner<'o> {
         let spectrum = self.rings.spectrum(&s.x);
         let moved = max_step(&s.x.iter().zip(start).map(|(a, b)| a - b).collect::<Vec<f64>>());
         let verdict = if converged { Verdict::Continues } else { Verdict::Failed };
-        Candidate { target, x: s.x, force: s.force, z: s.z, report: s.report, energies, stability, spectrum, branch: branch.into(), tangent, slope, moved, reach: f64::INFINITY, predicted: f64::NAN, verdict }
+        Candidate { target, x: s.x, force: s.force, z: s.z, report: s.report, energies, stability, spectrum, branch: branch.into(), tangent, slope, moved, reach: f64::INFINITY, verdict }
     }
 
     /// A trial step to `h` along the control from the current point,
@@ -199,9 +198,7 @@ impl<'o> Runner<'o> {
         let target = self.target(h);
         let start = crate::profile::timed(crate::profile::Phase::Predictor, || self.predictor(from, h));
         let predicted = max_step(&start.iter().zip(&from.x).map(|(a, b)| a - b).collect::<Vec<f64>>());
-        // a bracket's trial reaches as far as its prediction; a regular step
-        // no farther than at MAX_PREDICTED d, whatever its cap
-        let reach = if self.bracketing { trial::reach(predicted, self.d) } else { trial::step_reach(predicted, self.d) };
+        let reach = trial::reach(predicted, self.d);
         let branch = self.state.branch.clone();
         let t0 = std::time::Instant::now();
         let corrected = self.correct(&start, target, &branch, reach);
@@ -211,7 +208,6 @@ impl<'o> Runner<'o> {
         let mut c = corrected.unwrap_or_else(|| self.evaluate(&start, target, &branch, Some(trial::travel(reach, self.d))));
         *self.settings.neutral.borrow_mut() = None;
         c.reach = reach;
-        c.predicted = predicted;
         c.verdict = trial::verdict(c.report.status, c.moved, reach, c.saddle());
         self.out.log(&format!(
             "  trial h = {h:.6e}: F = {:.6} z = {:.6} {} ({} it, {:.3} from the prediction, predicted {predicted:.3}, reach {:.3}, {:.2} s) lambda_min {:.4e} ({} Lanczos{}){}{}",
@@ -363,8 +359,8 @@ impl<'o> Runner<'o> {
     /// spacings, whichever is larger (past the R = 100 d-cone the flap moves
     /// 12-25 sigma per sigma of tip z: eight tip motions cut its prediction
     /// short and every step started 0.07-0.09 sigma from its equilibrium,
-    /// against 0.008 uncut). Regular steps are already held to that cap (grown
-    /// where the predictor proved accurate) by `clamp`, so the floor binds only trials from a bracket's anchors:
+    /// against 0.008 uncut). Regular steps are already held to MAX_PREDICTED d by
+    /// `clamp`, so the floor binds only trials from a bracket's anchors:
     /// near a fold, where an anchor's tangent grows along the softening mode,
     /// such a trial may now be extrapolated up to d (its reach grows with
     /// it), and at every sample of the path,
@@ -380,7 +376,7 @@ impl<'o> Runner<'o> {
             Control::Force => self.spec.max_dz(self.d),
             _ => step.abs(),
         };
-        let cap = (8.0 * tip_motion).max(self.predicted_cap());
+        let cap = (8.0 * tip_motion).max(trial::MAX_PREDICTED * self.d);
         let len = max_step(&delta);
         let r_max = if len > cap { cap / len } else { 1.0 };
         // the contact terms only (stretching and bending would double the cost)
@@ -546,21 +542,15 @@ impl<'o> Runner<'o> {
         None
     }
 
-    /// The cap on a regular step's predicted motion: [`trial::MAX_PREDICTED`]
-    /// lattice spacings, grown where the predictor proved accurate ([`trial::next_cap`]).
-    pub(super) fn predicted_cap(&self) -> f64 {
-        self.state.predicted_cap.unwrap_or(trial::MAX_PREDICTED * self.d)
-    }
-
     /// The step, shortened so that the tangent predicts no vertex to move
-    /// more than [`Runner::predicted_cap`] (near a
+    /// more than [`trial::MAX_PREDICTED`] lattice spacings (near a
     /// bifurcation the new branch's amplitude grows like the square root of
     /// the distance, and its tangent without bound), and so that the run
     /// ends exactly at max_force / max_z (or, tracing back, at the start).
     fn clamp(&self, h: f64) -> f64 {
         let here = self.state.here;
         let rate = self.state.tangent.as_ref().map_or(0.0, |t| max_step(t));
-        let cap = self.predicted_cap();
+        let cap = trial::MAX_PREDICTED * self.d;
         let born = match (self.pitchfork_origin(), &self.state.tangent) {
             (Some(x_sym), Some(t)) if self.state.direction > 0.0 => super::pitchfork::largest_step(&self.state.x, x_sym, t, h, cap),
             _ => None,
@@ -626,7 +616,6 @@ impl<'o> Runner<'o> {
                     } else {
                         h
                     };
-                    self.state.predicted_cap = Some(trial::next_cap(self.predicted_cap(), c.predicted, c.moved, self.d));
                     self.continued(h, c)?;
                 }
                 Verdict::Failed if self.spec.stability == false => {
@@ -642,11 +631,8 @@ impl<'o> Runner<'o> {
                         break;
                     }
                     self.state.h = h / 2.0;
-                    self.state.predicted_cap = None;
                 }
                 _ => {
-                    // the predictor's accuracy is measured again on the branch it leaves for
-                    self.state.predicted_cap = None;
                     self.out.log(&format!("step {h:.4e} from F = {} z = {}: {}; locating where the branch ends", self.state.here.force, self.state.here.z, c.verdict.key()));
                     self.bracketing = true;
                     let located = crate::profile::timed(crate::profile::Phase::Bracketing, || self.locate(h, c));

@@ -83,10 +83,6 @@ pub struct RunState {
     /// rebuilds the identical factor; None when it holds none.
     #[serde(default)]
     pub ordering: Option<Vec<u32>>,
-    /// The cap on a regular step's predicted motion (sigma), grown where the
-    /// predictor proved accurate (`trial::next_cap`); None: MAX_PREDICTED d.
-    #[serde(default)]
-    pub predicted_cap: Option<f64>,
 }
 
 /// The forward continuation from the d-cone's snapped state, put aside

@@ -37,33 +37,6 @@ pub const TRAVEL_FLOOR: f64 = 0.25;
 /// than this many lattice spacings (0.5 before; README, Where the time
 /// goes: the steps past the d-cone).
 pub const MAX_PREDICTED: f64 = 1.0;
-/// Where the predictor has proven accurate, the cap on a regular step's
-/// predicted motion grows from MAX_PREDICTED up to this many lattice
-/// spacings ([`next_cap`]).
-pub const MAX_PREDICTED_GROWN: f64 = 4.0;
-/// ... so that the landing error (the correction, second order in the step)
-/// is expected to stay within this fraction of the reach at MAX_PREDICTED.
-pub const LANDING_TARGET: f64 = 0.2;
-
-/// The cap on the next regular step's predicted motion (sigma) after a step
-/// that followed its branch: predicted `predicted` and landed `moved` from
-/// it, under the cap `cap`. The correction is of second order in the step,
-/// so `moved ~ c predicted^2` and the motion whose correction would be
-/// LANDING_TARGET of the reach at MAX_PREDICTED is `predicted
-/// sqrt(target / moved)`. Only a step that used most of its cap (so that the
-/// cap decided its size) measures it; the cap at most doubles per step and
-/// stays within MAX_PREDICTED and MAX_PREDICTED_GROWN lattice spacings.
-/// (Past the R = 100 d-cone the steps at the cap of 1 d landed 0.01 to 0.08
-/// sigma from their prediction, 1 to 8 % of it, against a reach of 50 %.)
-pub fn next_cap(cap: f64, predicted: f64, moved: f64, d: f64) -> f64 {
-    let (lo, hi) = (MAX_PREDICTED * d, MAX_PREDICTED_GROWN * d);
-    if !(predicted >= 0.75 * cap && moved.is_finite()) {
-        return cap.clamp(lo, hi);
-    }
-    let target = LANDING_TARGET * reach(lo, d);
-    let wanted = predicted * (target / moved.max(1e-6 * d)).sqrt();
-    wanted.min(2.0 * cap).clamp(lo, hi)
-}
 /// A trial that needs more Newton iterations than this did not follow its
 /// branch smoothly. (On-branch trials from the tangent's prediction converge
 /// in at most 9 at R = 100, R_h = 25, 108 of 109; a budget of 12 cut the
@@ -130,8 +103,6 @@ pub struct Candidate {
     pub moved: f64,
     /// The distance within which it counts as the continuation.
     pub reach: f64,
-    /// Largest per-vertex motion of the prediction from the trial's anchor (NaN: not a trial).
-    pub predicted: f64,
     pub verdict: Verdict,
 }
 
@@ -167,15 +138,6 @@ impl Candidate {
 /// The reach of a trial whose prediction moved `predicted` (sigma), lattice spacing `d`.
 pub fn reach(predicted: f64, d: f64) -> f64 {
     (REACH_RATIO * predicted).max(REACH_FLOOR * d)
-}
-
-/// The reach of a regular step (not a bracket's trial): a prediction beyond
-/// MAX_PREDICTED d (a grown cap, [`next_cap`]) keeps the reach of
-/// MAX_PREDICTED d. A slide whose jump is shorter than the reach is taken
-/// for the branch's continuation, and a grown step must resolve every slide
-/// a capped one does.
-pub fn step_reach(predicted: f64, d: f64) -> f64 {
-    reach(predicted.min(MAX_PREDICTED * d), d)
 }
 
 /// How far a trial's minimization may wander before it is stopped.
@@ -232,30 +194,6 @@ mod tests {
         assert_eq!(verdict(Departed, 0.5, 0.1, false), Verdict::Departed);
         assert_eq!(verdict(MaxIterations, 0.0, 0.1, false), Verdict::Failed);
         assert!((reach(1.0, 1.0) - 0.5).abs() < 1e-15 && (reach(0.0, 1.0) - 0.1).abs() < 1e-15);
-        assert_eq!(step_reach(3.0, 1.0), reach(1.0, 1.0));
-        assert_eq!(step_reach(0.5, 1.0), reach(0.5, 1.0));
-    }
-
-    #[test]
-    fn the_cap_grows_where_the_predictor_lands_close_and_never_below_the_floor() {
-        let d = 1.0;
-        // a quadratic landing error: the cap at which it meets the target
-        let c = 0.02;
-        let target = LANDING_TARGET * reach(MAX_PREDICTED * d, d);
-        let p_star = (target / c).sqrt();
-        let mut cap = MAX_PREDICTED * d;
-        for _ in 0..8 {
-            let p = cap;
-            cap = next_cap(cap, p, c * p * p, d);
-        }
-        assert!((cap - p_star).abs() < 1e-9 * p_star, "{cap} vs {p_star}");
-        // at most doubling per step, and bounded above
-        assert_eq!(next_cap(1.0, 1.0, 1e-12, d), 2.0);
-        assert_eq!(next_cap(4.0, 4.0, 1e-12, d), MAX_PREDICTED_GROWN * d);
-        // an inaccurate predictor falls back to the floor, a step the cap
-        // did not decide leaves it alone
-        assert_eq!(next_cap(3.0, 3.0, 2.0, d), MAX_PREDICTED * d);
-        assert_eq!(next_cap(3.0, 0.5, 0.4, d), 3.0);
     }
 
     #[test]
