@@ -409,7 +409,10 @@ impl<'o> Runner<'o> {
     /// The relative tolerance of the point a bracket locates: `slide_tolerance`
     /// once the d-cone is located and its trace-back done, `fc_tolerance` before.
     pub(super) fn located_tolerance(&self) -> f64 {
-        self.spec.located_tolerance(self.state.dcone.is_some() && self.state.trace_back.is_none())
+        match self.spec.slide_tolerance {
+            Some(t) if self.state.dcone.is_some() && self.state.trace_back.is_none() => t,
+            _ => self.spec.fc_tolerance,
+        }
     }
 
     /// The size of `h` in the units of the tolerance of located points: F,

@@ -123,9 +123,9 @@ pub struct RunSpec {
     pub stability: bool,
     /// Relative tolerance of the critical load F_c (the bracket's width is a quarter of it).
     pub fc_tolerance: f64,
-    /// Relative tolerance of the points located after the d-cone (the ends
-    /// of its branches: slides, folds, bifurcations; the limit points of
-    /// F(z)); default fc_tolerance. A coarser one brackets each of the many
+    /// Relative tolerance of the points located after the d-cone and its
+    /// trace-back (the ends of its branches: slides, folds, bifurcations;
+    /// the limit points of F(z)); default fc_tolerance. A coarser one brackets each of the many
     /// slides past the d-cone in fewer trials.
     pub slide_tolerance: Option<f64>,
     /// Past an instability, the largest per-vertex push (sigma) along the
@@ -185,13 +185,6 @@ impl RunSpec {
     }
     pub fn max_step(&self) -> f64 {
         self.max_step.unwrap_or(8.0 * self.step)
-    }
-    /// The relative tolerance of a located point, once the d-cone is (`after_dcone`) or is not yet located.
-    pub fn located_tolerance(&self, after_dcone: bool) -> f64 {
-        match self.slide_tolerance {
-            Some(t) if after_dcone => t,
-            _ => self.fc_tolerance,
-        }
     }
     pub fn max_dz(&self, d: f64) -> f64 {
         self.max_dz.unwrap_or(0.25 * d)

@@ -10,6 +10,16 @@ fn positive(field: &str, v: f64) -> Result<()> {
     }
 }
 
+/// A relative tolerance of located points (`run.fc_tolerance`, `run.slide_tolerance`).
+fn tolerance(field: &str, v: f64) -> Result<()> {
+    if v.is_finite() && v > 0.0 && v < 0.5 {
+        Ok(())
+    } else {
+        let name = field.rsplit('.').next().unwrap_or(field);
+        Err(Error::invalid(field, v, format!("0 < {name} < 0.5")))
+    }
+}
+
 fn finite(field: &str, v: f64) -> Result<()> {
     if v.is_finite() {
         Ok(())
@@ -45,13 +55,9 @@ impl RunSpec {
         if let Some(v) = self.max_dz {
             positive("run.max_dz", v)?;
         }
-        if !(self.fc_tolerance.is_finite() && self.fc_tolerance > 0.0 && self.fc_tolerance < 0.5) {
-            return Err(Error::invalid("run.fc_tolerance", self.fc_tolerance, "0 < fc_tolerance < 0.5"));
-        }
+        tolerance("run.fc_tolerance", self.fc_tolerance)?;
         if let Some(t) = self.slide_tolerance {
-            if !(t.is_finite() && t > 0.0 && t < 0.5) {
-                return Err(Error::invalid("run.slide_tolerance", t, "0 < slide_tolerance < 0.5"));
-            }
+            tolerance("run.slide_tolerance", t)?;
         }
         positive("run.perturbation", self.perturbation)?;
         if let Some(f) = self.force_scale {
