@@ -9,7 +9,12 @@
 //! A verdict at `hi` that may only say the step was long (no state near the
 //! prediction) is tried again from every nearer `lo`: a branch that goes on
 //! through `hi` was only curved, and a different state found there on the
-//! way is reported as `branch_found`. The bracket ends `fc_tolerance / 4`
+//! way is reported as `branch_found`. A stable state found beyond a trial's
+//! reach is first tried as the branch's own, turned at a kink between
+//! (`Runner::bridges`: contacts entering or leaving the WCA cutoff change
+//! the tangent at once; past the R = 100 d-cone most such states were
+//! that, and each had cost a bracket and a spurious `jump` or
+//! `bifurcation`); where it is, the bracket goes on from it. The bracket ends `fc_tolerance / 4`
 //! wide (relative), so its midpoint is within `fc_tolerance`
 //! (`slide_tolerance` past the d-cone and its trace-back, where it is set).
 //!
@@ -226,7 +231,8 @@ fn anchor(h: f64, c: &Candidate) -> Anchor {
 
 impl Runner<'_> {
     /// Brackets the end of the branch between the current point and the
-    /// failed trial `bad` at `h_bad` (see the module docs).
+    /// failed trial `bad` at `h_bad` (see the module docs); a `bad` found
+    /// elsewhere has been tried as a kink of the branch (`Runner::bridges`).
     pub(super) fn locate(&mut self, h_bad: f64, bad: Candidate) -> Located {
         let tol = 0.25 * self.located_tolerance() * self.control_scale();
         let mut lo = self.here_anchor();
@@ -243,44 +249,65 @@ impl Runner<'_> {
         // regula falsi (ITP) on lambda_min while hi is a saddle of the
         // branch and lo stable; bisection otherwise
         let mut falsi = Falsi::new(lo.lambda, fails[0].c.falsi_lambda(), fails[0].h - lo.h, tol);
-        while fails[0].h - lo.h > tol && trials < MAX_TRIALS {
-            let on_branch = fails[0].c.verdict == Verdict::Unstable && falsi.lo > 0.0 && falsi.hi < 0.0;
-            let h = falsi.next(lo.h, fails[0].h, on_branch);
-            let c = self.trial(&lo, h);
-            trials += 1;
-            if c.verdict != Verdict::Continues {
-                falsi.hi = note_failure(&mut found, h, &c);
-                fails.insert(0, Failure { h, c, from: lo.h });
-                continue;
-            }
-            falsi.lo = c.falsi_lambda();
-            lo = advance_to(&mut lambdas, &mut lo_cand, h, c);
-            // a verdict that may only say the step was long is tried again
-            // from an anchor at least four times as close
-            while fails[0].c.verdict != Verdict::Unstable && fails[0].h - lo.h < 0.25 * (fails[0].h - fails[0].from) {
-                let hf = fails[0].h;
-                let r = self.trial(&lo, hf);
+        loop {
+            while fails[0].h - lo.h > tol && trials < MAX_TRIALS {
+                let on_branch = fails[0].c.verdict == Verdict::Unstable && falsi.lo > 0.0 && falsi.hi < 0.0;
+                let h = falsi.next(lo.h, fails[0].h, on_branch);
+                let c = self.trial(&lo, h);
                 trials += 1;
-                if r.verdict != Verdict::Continues {
-                    falsi.hi = note_failure(&mut found, hf, &r);
-                    fails[0] = Failure { h: hf, c: r, from: lo.h };
-                    break;
+                if c.verdict != Verdict::Continues {
+                    falsi.hi = note_failure(&mut found, h, &c);
+                    fails.insert(0, Failure { h, c, from: lo.h });
+                    continue;
                 }
-                fails.remove(0);
-                // one coexisting state reported per bracket
-                if events.is_empty() {
-                    if let Some((_, other)) = found.iter().find(|(hh, o)| *hh == hf && distance(&o.x, &r.x) > r.reach) {
-                        let dist = distance(&other.x, &r.x);
-                        events.push(self.branch_found(other, &r, dist));
+                falsi.lo = c.falsi_lambda();
+                lo = advance_to(&mut lambdas, &mut lo_cand, h, c);
+                // a verdict that may only say the step was long is tried again
+                // from an anchor at least four times as close
+                while fails[0].c.verdict != Verdict::Unstable && fails[0].h - lo.h < 0.25 * (fails[0].h - fails[0].from) {
+                    let hf = fails[0].h;
+                    let r = self.trial(&lo, hf);
+                    trials += 1;
+                    if r.verdict != Verdict::Continues {
+                        falsi.hi = note_failure(&mut found, hf, &r);
+                        fails[0] = Failure { h: hf, c: r, from: lo.h };
+                        break;
                     }
+                    fails.remove(0);
+                    // one coexisting state reported per bracket
+                    if events.is_empty() {
+                        if let Some((_, other)) = found.iter().find(|(hh, o)| *hh == hf && distance(&o.x, &r.x) > r.reach) {
+                            let dist = distance(&other.x, &r.x);
+                            events.push(self.branch_found(other, &r, dist));
+                        }
+                    }
+                    found.retain(|(hh, _)| *hh != hf);
+                    if fails.is_empty() {
+                        return Located::Continues(r, events);
+                    }
+                    falsi = Falsi::new(r.falsi_lambda(), fails[0].c.falsi_lambda(), fails[0].h - hf, tol);
+                    lo = advance_to(&mut lambdas, &mut lo_cand, hf, r);
                 }
-                found.retain(|(hh, _)| *hh != hf);
-                if fails.is_empty() {
-                    return Located::Continues(r, events);
-                }
-                falsi = Falsi::new(r.falsi_lambda(), fails[0].c.falsi_lambda(), fails[0].h - hf, tol);
-                lo = advance_to(&mut lambdas, &mut lo_cand, hf, r);
             }
+            // a stable state at the bracket's far end may be the branch's own,
+            // turned at a kink inside the bracket (`Runner::bridges`): then the
+            // bracket goes on from it to the next failure (the failed step
+            // itself the runner has tried so before it called this)
+            let tried = lo.h == 0.0 && fails[0].h == h_bad;
+            if fails[0].c.verdict != Verdict::Elsewhere || tried || trials >= MAX_TRIALS {
+                break;
+            }
+            trials += 1;
+            if self.bridges(&lo, fails[0].h, &fails[0].c).is_none() {
+                break;
+            }
+            let f = fails.remove(0);
+            found.retain(|(hh, _)| *hh != f.h);
+            if fails.is_empty() {
+                return Located::Continues(f.c, events);
+            }
+            falsi = Falsi::new(f.c.falsi_lambda(), fails[0].c.falsi_lambda(), fails[0].h - f.h, tol);
+            lo = advance_to(&mut lambdas, &mut lo_cand, f.h, f.c);
         }
         self.state.events.extend(events);
         let hi = fails.remove(0);

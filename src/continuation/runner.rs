@@ -195,10 +195,41 @@ impl<'o> Runner<'o> {
     /// predicted from `from` (the current point or a point of the branch
     /// between it and `h`), with its verdict ([`super::trial`]).
     pub(super) fn trial(&mut self, from: &Anchor, h: f64) -> Candidate {
-        let target = self.target(h);
         let start = crate::profile::timed(crate::profile::Phase::Predictor, || self.predictor(from, h));
+        self.trial_from(from, start, h, trial::reach)
+    }
+
+    /// Whether `far`, a stable state found at `h_far` beyond the reach of its
+    /// trial from `from`, lies on the branch of `from` turned between them (a
+    /// kink: contacts entering or leaving the WCA cutoff change the Hessian,
+    /// and so the tangent, at once) rather than on another branch: a trial
+    /// at the midpoint, predicted on the secant from `from` to `far`, that
+    /// lands within [`trial::bridge_reach`] of its prediction, stable. Some
+    /// (that midpoint state) where it does.
+    pub(super) fn bridges(&mut self, from: &Anchor, h_far: f64, far: &Candidate) -> Option<Candidate> {
+        let h = 0.5 * (from.h + h_far);
+        let x = &from.x;
+        let delta: Vec<f64> = far.x.iter().zip(x).map(|(a, b)| 0.5 * (a - b)).collect();
+        let start = crate::profile::timed(crate::profile::Phase::Predictor, || self.guard(x, delta, h - from.h));
+        self.out.log(&format!("  a stable state {:.3} from the prediction at z = {:.6}: the midpoint on the secant to it tried", far.moved, far.z));
+        let mid = self.trial_from(from, start, h, trial::bridge_reach);
+        (mid.verdict == Verdict::Continues).then(|| {
+            self.out.log(&format!(
+                "  the state found is the branch's own, turned between (lambda_min {:.4e} -> {:.4e} -> {:.4e})",
+                from.lambda,
+                mid.lambda(),
+                far.lambda()
+            ));
+            mid
+        })
+    }
+
+    /// A trial to `h` from `start`, the prediction from `from`, its reach
+    /// `reach(predicted motion, d)`.
+    fn trial_from(&mut self, from: &Anchor, start: Vec<f64>, h: f64, reach: fn(f64, f64) -> f64) -> Candidate {
+        let target = self.target(h);
         let predicted = max_step(&start.iter().zip(&from.x).map(|(a, b)| a - b).collect::<Vec<f64>>());
-        let reach = trial::reach(predicted, self.d);
+        let reach = reach(predicted, self.d);
         let branch = self.state.branch.clone();
         let t0 = std::time::Instant::now();
         let corrected = self.correct(&start, target, &branch, reach);
@@ -636,6 +667,18 @@ impl<'o> Runner<'o> {
                     self.state.h = h / 2.0;
                 }
                 _ => {
+                    // a stable state beyond the reach may be the branch
+                    // itself, turned at a kink inside the step: then both
+                    // states are its rows, and the step size stays
+                    if c.verdict == Verdict::Elsewhere {
+                        if let Some(mid) = self.bridges(&here, h, &c) {
+                            self.continued(0.5 * h, mid)?;
+                            if self.state.finished.is_none() {
+                                self.continued(0.5 * h, c)?;
+                            }
+                            continue;
+                        }
+                    }
                     self.out.log(&format!("step {h:.4e} from F = {} z = {}: {}; locating where the branch ends", self.state.here.force, self.state.here.z, c.verdict.key()));
                     self.bracketing = true;
                     let located = crate::profile::timed(crate::profile::Phase::Bracketing, || self.locate(h, c));

@@ -7,7 +7,9 @@
 //! equilibrium is accepted as the continuation only when it lies within
 //! `reach = max(ρ · predicted motion, floor)` of the prediction (largest
 //! per-vertex distance; `ρ` = [`REACH_RATIO`], floor [`REACH_FLOOR`] d). A
-//! minimum farther away is another state (`Elsewhere`); a minimization
+//! minimum farther away is another state (`Elsewhere`) unless a trial at the
+//! midpoint, predicted on the secant to it, shows the branch turned between
+//! ([`bridge_reach`]); a minimization
 //! that wanders beyond [`TRAVEL_FACTOR`] reaches is stopped (`Departed`)
 //! rather than converged, so that a step across the end of a branch costs a
 //! few iterations, not a snap.
@@ -18,6 +20,9 @@ use crate::stability::Stability;
 
 /// The correction may be this fraction of the predicted motion.
 pub const REACH_RATIO: f64 = 0.5;
+/// A secant trial (a bridge, [`bridge_reach`]) may land this fraction of its
+/// predicted motion from its prediction.
+pub const BRIDGE_RATIO: f64 = 1.0 / 3.0;
 /// ... or at least this many lattice spacings.
 pub const REACH_FLOOR: f64 = 0.1;
 /// A trial's minimization stops once it is this many reaches from its start
@@ -138,6 +143,20 @@ impl Candidate {
 /// The reach of a trial whose prediction moved `predicted` (sigma), lattice spacing `d`.
 pub fn reach(predicted: f64, d: f64) -> f64 {
     (REACH_RATIO * predicted).max(REACH_FLOOR * d)
+}
+
+/// The reach of a bridge: a trial at the midpoint between an anchor and a
+/// stable state found beyond its trial's reach, predicted on the secant
+/// between them (`Runner::bridges`). Where the two lie on one branch turned
+/// between them (a kink, where contacts enter or leave the WCA cutoff and
+/// the tangent changes at once), the midpoint's state lies within the turn's
+/// quarter of the secant's prediction; where the far state is another
+/// branch's, a jump of size D over a branch motion M, it lies about D/2 from
+/// it, so a bridge holds only for D below M / 2 (ratio 1/3): as sensitive
+/// as the tangent's own test (a landing more than `REACH_RATIO` of the
+/// predicted motion away).
+pub fn bridge_reach(predicted: f64, d: f64) -> f64 {
+    (BRIDGE_RATIO * predicted).max(REACH_FLOOR * d)
 }
 
 /// How far a trial's minimization may wander before it is stopped.
