@@ -12,8 +12,7 @@
 //! one step 6.17 -> 6.20, its bracket tolerance wider than the step, must
 //! land on the state the fine walk (steps of 2.5e-3) reaches, and say
 //! nothing happened.
-use dcone::continuation::events::Detector;
-use dcone::continuation::{state::FORMAT, RunState};
+use dcone::continuation::RunState;
 use dcone::scene::{build_model, Scene};
 use std::path::PathBuf;
 
@@ -40,36 +39,7 @@ fn walk(step: f64, tolerance: f64, name: &str) -> RunState {
     let model = build_model(&scene);
     let x = fixture();
     assert_eq!(x.len(), model.mesh.positions.len());
-    let start = RunState {
-        format: FORMAT.into(),
-        scene: scene.clone(),
-        x,
-        here: dcone::continuation::state::Point { force: 0.0, z: 0.0 },
-        x_prev: None,
-        before: None,
-        tangent: None,
-        slope: f64::NAN,
-        origin: None,
-        mode: None,
-        here_row: 0,
-        h: step,
-        direction: 1.0,
-        f_scale: None,
-        branch: "folded".into(),
-        branches: 1,
-        branch_limit: None,
-        rows: Vec::new(),
-        events: Vec::new(),
-        detector: Detector::default(),
-        finished: None,
-        failed: false,
-        symmetry_breaking: None,
-        dcone: None,
-        trace_back: None,
-        seconds: 0.0,
-        profile: Vec::new(),
-        ordering: None,
-    };
+    let start = RunState::start(scene.clone(), x, step, None);
     let dir = std::env::temp_dir().join(format!("dcone-kink-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let s = dcone::continuation::run(scene, model, &dir, Some(start), false, false).unwrap();

@@ -11,7 +11,7 @@ use super::curve::Row;
 use super::events::{Event, Thresholds};
 use super::output::Output;
 use super::solve::{problem, solve, Settings, Target};
-use super::state::{Point, RunState, FORMAT};
+use super::state::{Point, RunState};
 use super::trial::{self, Candidate, Verdict};
 use crate::energy::TermKind;
 use crate::minimize::problem::max_step;
@@ -70,36 +70,7 @@ impl<'o> Runner<'o> {
         let d = scene.sheet.spacing;
         let rings = Rings::new(&model.mesh.positions, d);
         let thresholds = Thresholds::from_spec(&spec, d);
-        let state = resume.unwrap_or_else(|| RunState {
-            format: FORMAT.into(),
-            scene,
-            x: model.mesh.positions.clone(),
-            here: Point { force: 0.0, z: 0.0 },
-            x_prev: None,
-            origin: None,
-            before: None,
-            tangent: None,
-            slope: f64::NAN,
-            mode: None,
-            here_row: 0,
-            h: spec.step,
-            direction: 1.0,
-            f_scale: spec.force_scale,
-            branch: "symmetric".into(),
-            branches: 1,
-            branch_limit: None,
-            rows: Vec::new(),
-            events: Vec::new(),
-            detector: Default::default(),
-            finished: None,
-            failed: false,
-            symmetry_breaking: None,
-            dcone: None,
-            trace_back: None,
-            seconds: 0.0,
-            profile: Vec::new(),
-            ordering: None,
-        });
+        let state = resume.unwrap_or_else(|| RunState::start(scene, model.mesh.positions.clone(), spec.step, spec.force_scale));
         let seconds_before = state.seconds;
         // a resumed run rebuilds the factor the interrupted one had kept
         if let (Some(order), true) = (&state.ordering, spec.stability) {

@@ -87,6 +87,44 @@ pub struct RunState {
 
 /// The forward continuation from the d-cone's snapped state, put aside
 /// while the d-cone branch is traced back to its end.
+impl RunState {
+    /// A run before its first point: the sheet at `x`, the first step
+    /// `step`, on the `symmetric` branch (the first point, at the scene's
+    /// `run.start`, is minimized from `x`).
+    pub fn start(scene: Scene, x: Vec<f64>, step: f64, f_scale: Option<f64>) -> Self {
+        RunState {
+            format: FORMAT.into(),
+            scene,
+            x,
+            here: Point { force: 0.0, z: 0.0 },
+            x_prev: None,
+            origin: None,
+            before: None,
+            tangent: None,
+            slope: f64::NAN,
+            mode: None,
+            here_row: 0,
+            h: step,
+            direction: 1.0,
+            f_scale,
+            branch: "symmetric".into(),
+            branches: 1,
+            branch_limit: None,
+            rows: Vec::new(),
+            events: Vec::new(),
+            detector: Default::default(),
+            finished: None,
+            failed: false,
+            symmetry_breaking: None,
+            dcone: None,
+            trace_back: None,
+            seconds: 0.0,
+            profile: Vec::new(),
+            ordering: None,
+        }
+    }
+}
+
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Resume {
     pub x: Vec<f64>,
