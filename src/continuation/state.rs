@@ -85,8 +85,6 @@ pub struct RunState {
     pub ordering: Option<Vec<u32>>,
 }
 
-/// The forward continuation from the d-cone's snapped state, put aside
-/// while the d-cone branch is traced back to its end.
 impl RunState {
     /// A run before its first point: the sheet at `x`, the first step
     /// `step`, on the `symmetric` branch (the first point, at the scene's
@@ -125,6 +123,8 @@ impl RunState {
     }
 }
 
+/// The forward continuation from the d-cone's snapped state, put aside
+/// while the d-cone branch is traced back to its end.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Resume {
     pub x: Vec<f64>,
