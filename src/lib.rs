@@ -22,6 +22,7 @@ pub mod model;
 pub mod neighbor;
 pub mod rng;
 pub mod minimize;
+pub mod mixed_solve;
 pub mod ordering;
 pub mod plot;
 pub mod profile;

@@ -11,7 +11,7 @@ use faer::linalg::cholesky::ldlt::factor::LdltRegularization;
 use faer::linalg::cholesky::llt::factor::LltRegularization;
 use crate::ordering::{permutation, vertex_order};
 use faer::perm::PermRef;
-use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, LdltRef, LltRef, SymbolicCholesky, SymmetricOrdering};
+use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, LdltRef, LltRef, SymbolicCholesky, SymbolicCholeskyRaw, SymmetricOrdering};
 use faer::sparse::SparseColMat;
 use faer::{Conj, Par, Side};
 
@@ -37,6 +37,11 @@ pub struct Cholesky {
     /// next analysis instead of computing it (a resumed run's).
     order: Vec<u32>,
     preset: Option<Vec<u32>>,
+    /// The values are stored in single precision ([`Cholesky::demote`]),
+    /// the solves' permuted right-hand side and their pattern scratch.
+    single: bool,
+    permuted: Vec<f64>,
+    gathered: Vec<f64>,
     /// What the values are a factor of, when the factorizer says so (the
     /// second-order check: fingerprints of the state and of the free
     /// coordinates); cleared by every factorization.
@@ -81,6 +86,7 @@ impl Cholesky {
     fn factor_as(&mut self, h: &mut SparseColMat<u32, f64>, shift: f64, x: &[f64], ldlt: bool) -> bool {
         let s = h.symbolic();
         self.tag = None;
+        self.single = false;
         let pattern = (s.ncols(), s.row_idx().len(), fnv(s.col_ptr().iter().chain(s.row_idx()).map(|&i| i as u64)));
         if self.symbolic.is_none() || self.pattern != pattern {
             let _t = crate::profile::Timer::start(crate::profile::Phase::Symbolic);
@@ -162,6 +168,16 @@ impl Cholesky {
         let _t = crate::profile::Timer::start(crate::profile::Phase::Solve);
         let sym = self.symbolic.as_ref().expect("symbolic");
         let n = b.len();
+        if self.single {
+            let (SymbolicCholeskyRaw::Supernodal(sn), Some(perm)) = (sym.raw(), sym.perm()) else { unreachable!("demoted: a permuted supernodal factor") };
+            let (fwd, inv) = perm.arrays();
+            let values: &[f32] = &bytemuck::cast_slice::<f64, f32>(&self.factor)[..self.factor.len()];
+            self.permuted.clear();
+            self.permuted.extend(fwd.iter().map(|&f| b[f as usize]));
+            crate::mixed_solve::solve_permuted(sn, values, &mut self.permuted, &mut self.gathered);
+            b.iter_mut().zip(inv).for_each(|(v, &i)| *v = self.permuted[i as usize]);
+            return;
+        }
         let stack = MemStack::new(self.work.as_mut().expect("work"));
         let rhs = faer::MatMut::from_column_major_slice_mut(b, n, 1);
         if self.ldlt {
@@ -169,6 +185,39 @@ impl Cholesky {
         } else {
             LltRef::new(sym, &self.factor).solve_in_place_with_conj(Conj::No, rhs, Par::Seq, stack);
         }
+    }
+
+    /// Stores the values of a successful supernodal `L L^T` factor in single
+    /// precision, in place (the first half of the same buffer: no memory
+    /// is added), so that its solves read half the bytes
+    /// ([`crate::mixed_solve`]); the next factorization stores them in double
+    /// precision again. For a factor that preconditions CG only: its solves
+    /// are those of a matrix within about 1e-7 (relative) of the factored
+    /// one, which no eigenvalue, tangent or chord step should be read from,
+    /// so `tag` is cleared. True when the values are (now) single precision.
+    pub fn demote(&mut self) -> bool {
+        if self.single || !self.ok || self.ldlt {
+            return self.single;
+        }
+        let Some(sym) = self.symbolic.as_ref() else { return false };
+        if !matches!(sym.raw(), SymbolicCholeskyRaw::Supernodal(_)) || sym.perm().is_none() {
+            return false;
+        }
+        // value i (bytes 8i..8i+8) becomes bytes 4i..4i+4: written only over
+        // values already read
+        let words: &mut [u32] = bytemuck::cast_slice_mut(&mut self.factor[..]);
+        for i in 0..words.len() / 2 {
+            let v = f64::from_ne_bytes(bytemuck::cast([words[2 * i], words[2 * i + 1]])) as f32;
+            words[i] = v.to_bits();
+        }
+        self.single = true;
+        self.tag = None;
+        true
+    }
+
+    /// True while the values are single precision ([`Cholesky::demote`]).
+    pub fn is_single(&self) -> bool {
+        self.single
     }
 
     /// An empty factor whose first symbolic analysis uses `order`.
@@ -184,5 +233,70 @@ impl Cholesky {
     /// Nonzeros of the factor.
     pub fn factor_nnz(&self) -> usize {
         self.factor.len()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Cholesky;
+    use faer::sparse::{SparseColMat, Triplet};
+
+    #[test]
+    fn a_demoted_factor_solves_to_single_precision_and_a_new_factorization_restores_double() {
+        // a grid of 3-dof vertices coupled to their neighbours (SPD, both triangles stored)
+        let m = 60;
+        let id = |i: usize, j: usize| i * m + j;
+        let mut t = Vec::new();
+        let mut x = Vec::new();
+        for i in 0..m {
+            for j in 0..m {
+                x.extend([i as f64, j as f64, 0.0]);
+                let v = id(i, j);
+                for a in 0..3 {
+                    t.push(Triplet::new((3 * v + a) as u32, (3 * v + a) as u32, 16.5 + a as f64));
+                }
+                for (p, q) in [(i + 1, j), (i, j + 1), (i + 1, j + 1), (i + 2, j), (i, j + 2)] {
+                    if p < m && q < m {
+                        let u = id(p, q);
+                        for a in 0..3 {
+                            t.push(Triplet::new((3 * u + a) as u32, (3 * v + a) as u32, -1.5));
+                            t.push(Triplet::new((3 * v + a) as u32, (3 * u + a) as u32, -1.5));
+                        }
+                    }
+                }
+            }
+        }
+        let n = 3 * m * m;
+        let mut h = SparseColMat::<u32, f64>::try_new_from_triplets(n, n, &t).unwrap();
+        let mut c = Cholesky::default();
+        assert!(c.factor(&mut h, 0.5, &x));
+        c.tag = Some((1, 2));
+        let b: Vec<f64> = (0..n).map(|k| ((k * 31) % 17) as f64 - 8.0).collect();
+        let solve = |c: &mut Cholesky| {
+            let mut y = b.clone();
+            c.solve(&mut y);
+            y
+        };
+        let y64 = solve(&mut c);
+        assert!(c.demote(), "a supernodal L L^T factor is demoted");
+        assert_eq!(c.tag, None, "a demoted factor claims no state");
+        assert_eq!(c.factored_shift(), Some(0.5));
+        let y32 = solve(&mut c);
+        let scale = y64.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        let diff = y32.iter().zip(&y64).fold(0.0f64, |a, (p, q)| a.max((p - q).abs())) / scale;
+        assert!(diff > 0.0 && diff < 1e-6, "single-precision solve {diff:e} from the double one");
+        // (H + 0.5 I) y32 = b to single precision: a preconditioner of the same matrix
+        let mut r = b.clone();
+        for (col, w) in y32.iter().enumerate() {
+            let (cp, ri, val) = (h.symbolic().col_ptr(), h.symbolic().row_idx(), h.val());
+            for k in cp[col] as usize..cp[col + 1] as usize {
+                r[ri[k] as usize] -= val[k] * w;
+            }
+            r[col] -= 0.5 * w;
+        }
+        let res = r.iter().fold(0.0f64, |a, v| a.max(v.abs())) / b.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        assert!(res < 1e-6, "residual {res:e}");
+        assert!(c.factor(&mut h, 0.5, &x));
+        assert_eq!(solve(&mut c), y64, "the next factorization is double precision again");
     }
 }

@@ -60,6 +60,30 @@ fn every_method_converges_on_a_small_sheet_to_the_same_minimum() {
 }
 
 #[test]
+fn newton_pcg_on_a_single_precision_factor_reaches_newtons_minimum() {
+    // large enough for a supernodal factor, which newton-pcg keeps in single precision
+    let sc = scene_with_hole("radius = 20.0", "[initial]\nnoise = 0.01\n", 5.0);
+    let (mut model, _) = generated(&sc);
+    model.set_force(2000.0);
+    let x0 = model.mesh.positions.clone();
+    let params = Params { ftol: 1e-6, max_iterations: 500, ..Default::default() };
+    let (xn, rn) = run(&model, Method::Newton, TipMode::Axis, x0.clone(), &params);
+    assert_eq!(rn.status, Termination::Converged, "{rn:?}");
+    let p = Problem::new(&model, TipMode::Axis);
+    let mut m = Method::NewtonPcg.build();
+    let (x, r) = minimize(&p, m.as_mut(), x0, &params, &mut |_| {});
+    assert!(m.take_factor().expect("newton-pcg's factor").is_single(), "the preconditioner was not single precision");
+    println!("newton {} it, newton-pcg {} it, E {:.15e} / {:.15e}", rn.iterations, r.iterations, rn.energy, r.energy);
+    assert_eq!(r.status, Termination::Converged, "{r:?}");
+    assert_honest("newton-pcg", &model, TipMode::Axis, &x, &r, params.ftol);
+    assert!((r.energy - rn.energy).abs() < 1e-10 * rn.energy.abs(), "E {} vs newton {}", r.energy, rn.energy);
+    let tip = 3 * model.tip() + 2;
+    assert!((x[tip] - xn[tip]).abs() < 1e-6, "tip z {} vs {}", x[tip], xn[tip]);
+    let stability = analyze(&p, &x).expect("the check");
+    assert!(stability.lambda_min > 0.0, "a minimum: {stability:?}");
+}
+
+#[test]
 fn newton_minimum_matches_lammps_cg_minimum() {
     use dcone::io::lammps_run::{lmp_available, read_force_dump, run_lmp};
     assert!(lmp_available(), "LAMMPS (`lmp`) is needed: apt-get install -y lammps (.ci/run does)");
