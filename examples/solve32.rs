@@ -1,6 +1,8 @@
 //! Time of a solve with the sparse Cholesky factor of a run's Hessian, its
 //! values in double and in single precision (`Cholesky::demote`):
-//! `cargo run --release --example solve32 -- DIR` reads DIR's checkpoint.
+//! `cargo run --release --example solve32 -- DIR` reads DIR's checkpoint;
+//! with `KERNELS=1` it also times the sweeps alone against faer's solve on
+//! faer's own factor of the same matrix.
 use dcone::continuation::output::read_checkpoint;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -41,8 +43,7 @@ fn main() -> anyhow::Result<()> {
 
 /// The kernels alone on faer's factor of the same matrix: faer's solve, the
 /// double-precision sweeps and the single-precision ones.
-#[allow(dead_code)]
-pub fn kernels(h0: &faer::sparse::SparseColMat<u32, f64>, x: &[f64]) {
+fn kernels(h0: &faer::sparse::SparseColMat<u32, f64>, x: &[f64]) {
     let mut h = h0.clone();
     let scale = dcone::minimize::newton::diagonal_scale(&h);
     let (cp, ri) = (h0.symbolic().col_ptr().to_vec(), h0.symbolic().row_idx().to_vec());

@@ -19,7 +19,7 @@
 use faer::sparse::linalg::cholesky::supernodal::SymbolicSupernodalCholesky;
 
 /// A stored factor value, read as `f64`.
-pub trait Stored: Copy + Send + Sync {
+pub trait Stored: Copy {
     fn get(self) -> f64;
 }
 
