@@ -258,10 +258,10 @@ fn tangent_against_differences(case: &str, scene: &Scene) {
 
 /// The benchmark scenes' sheets are mirror-symmetric about the x axis (the
 /// symmetry the branch switch keeps at a degenerate symmetry breaking,
-/// `continuation::mirror`), and a noisy start is not.
+/// `mesh::mirror`), and a noisy start is not.
 #[test]
 fn benchmark_sheets_have_the_mirror_the_branch_switch_keeps() {
-    use dcone::continuation::mirror::Mirror;
+    use dcone::mesh::mirror::Mirror;
     for path in ["problems/bench/run_r100.toml", "problems/bench/run_paper.toml", "problems/sixfold_r20.toml"] {
         let scene = dcone::Scene::from_file(std::path::Path::new(path)).expect(path);
         let model = dcone::scene::build::build_model(&scene);

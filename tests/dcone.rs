@@ -183,3 +183,40 @@ fn the_symmetry_breaking_of_the_six_fold_sheet_is_a_branch_point() {
     assert!(rel(sb.force, 2434.619) < 1e-3, "{}", sb.force);
 }
 
+
+/// `run.keep_mirror` on the six-fold sheet: at its symmetry breaking
+/// (wavenumber 4, a degenerate pair that Lanczos returns as its member
+/// antisymmetric about the x axis) the run leaves along the pair's
+/// symmetric member, and the wrinkled branch born stays symmetric to the
+/// last bit. It is a branch of the full problem: the unrestricted run from
+/// the same start slides first onto another orientation of the wrinkle,
+/// which ends at a subcritical bifurcation near F = 2454, and from there
+/// onto this one; at F = 2500 both runs hold the same state, and the
+/// second-order check (every mode) calls it a minimum.
+#[test]
+fn keeping_the_mirror_follows_a_branch_of_the_full_problem() {
+    let scene = |keep: bool| {
+        with_run("sixfold_r20.toml", &format!("control = \"force\"\nstart = 2400.0\nstep = 20.0\nmax_step = 20.0\nmax_force = 2500.0\nkeep_mirror = {keep}\n[minimize]\nmethod = \"newton-pcg\""))
+    };
+    let kept = scene(true);
+    let model = build_model(&kept);
+    let mirror = dcone::mesh::mirror::Mirror::of(&model.mesh.positions, kept.sheet.spacing).expect("the six-fold lattice is mirror-symmetric");
+    let (on, off) = (run(&kept, "mirror-on"), run(&scene(false), "mirror-off"));
+    let sb = on.symmetry_breaking.clone().expect("a symmetry breaking");
+    assert!(rel(sb.force, 2434.619) < 1e-3 && sb.wavenumber == 4, "{sb:?}");
+    let (a, b) = (on.rows.last().unwrap(), off.rows.last().unwrap());
+    eprintln!("at F = {}: z {} (kept) {} (free); lambda_min {:e}; asymmetry {:e} {:e}", a.force, a.z, b.z, a.lambda_min, mirror.asymmetry(&on.x), mirror.asymmetry(&off.x));
+    assert!(events(&off, "bifurcation").iter().chain(events(&off, "symmetry_breaking").iter()).any(|e| rel(e.force, 2454.3) < 1e-3), "{:?}", off.events);
+    assert_eq!(a.force, b.force);
+    assert!((a.z - b.z).abs() < 1e-9, "{} {}", a.z, b.z);
+    assert!(a.asymmetry > 1e-3 && a.lambda_min > 1e-3, "a stable wrinkled state: {a:?}");
+    assert_eq!(mirror.asymmetry(&on.x), 0.0);
+    assert!(mirror.asymmetry(&off.x) > 0.0);
+}
+
+#[test]
+fn keeping_the_mirror_of_a_sheet_without_one_is_refused() {
+    let noisy = Scene::from_toml(&problem_text("sixfold_r20.toml").replace("noise = 0.0", "noise = 0.001").replace("max_force = 12000.0", "max_force = 200.0\nkeep_mirror = true")).unwrap();
+    let err = dcone::continuation::run(noisy.clone(), build_model(&noisy), &tmp("mirror-none"), None, false, false).unwrap_err().to_string();
+    assert!(err.contains("run.keep_mirror") && err.contains("no mirror symmetry"), "{err}");
+}

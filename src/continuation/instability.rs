@@ -659,7 +659,7 @@ impl Runner<'_> {
                 return current;
             }
             let Some(mode) = current.mode().map(<[f64]>::to_vec) else { break };
-            let mode = self.mirror_aligned(&current.x, mode);
+            let mode = self.mirror_aligned(&current.x, mode, target, current.lambda());
             let x = current.x.clone();
             let (next, _) = self.descend_both(&x, &mode, target, round);
             match next {
@@ -689,10 +689,21 @@ impl Runner<'_> {
     /// The mode to leave the saddle `x` along: where `x` is mirror-symmetric
     /// about the x axis (to a tenth of `run.perturbation`), the mode's
     /// mirror-symmetric part when it holds between a tenth and 0.999 of it
-    /// (a degenerate pair's lattice-aligned member, [`super::mirror`]); else
+    /// (a degenerate pair's lattice-aligned member, [`crate::mesh::mirror`]); else
     /// the mode itself (on the paper's sheet Lanczos returned it symmetric
     /// already, 1.000).
-    fn mirror_aligned(&mut self, x: &[f64], mode: Vec<f64>) -> Vec<f64> {
+    ///
+    /// A scene that keeps the mirror (`run.keep_mirror`) leaves along the
+    /// exactly symmetric part wherever that part is a descent of the same
+    /// order: a mode symmetric already, and a degenerate pair's member
+    /// returned nearly antisymmetric (on the six-fold sheet the wavenumber-4
+    /// pair came as 0.01 symmetric: its symmetric part is the other member,
+    /// of the same curvature), so that the branch born keeps the mirror
+    /// and its minimizations are restricted; a mode whose symmetric part
+    /// curves less than half as much (an antisymmetric mode, its symmetric
+    /// part round-off) is left along as it is, and the branch leaves the
+    /// mirror.
+    fn mirror_aligned(&mut self, x: &[f64], mode: Vec<f64>, target: Target, lambda: f64) -> Vec<f64> {
         let Some(m) = &self.mirror else { return mode };
         // symmetric to within a tenth of the descent's first push (the
         // symmetric branch holds its mirror to the minimizer's tolerance:
@@ -700,9 +711,26 @@ impl Runner<'_> {
         if m.asymmetry(x) > 0.1 * self.spec.perturbation {
             return mode;
         }
-        use crate::minimize::problem::norm;
+        use crate::minimize::problem::{dot, norm};
         let s = m.symmetric_part(&mode);
         let part = norm(&s) / norm(&mode).max(1e-300);
+        if self.settings.kept_mirror(x).is_some() {
+            let n = norm(&s);
+            let s: Vec<f64> = s.into_iter().map(|v| v / n.max(1e-300)).collect();
+            self.model.refresh(x);
+            let p = problem(&self.model, &self.settings, &target);
+            let mut hs = vec![0.0; s.len()];
+            p.hvp(x, &s, &mut hs);
+            let rho = dot(&s, &hs);
+            if part > 1e-6 && rho < 0.5 * lambda {
+                if part <= 0.999 {
+                    self.out.log(&format!("  the critical mode is left along its part symmetric about the x axis ({part:.3} of it, curvature {rho:.4e} against {lambda:.4e}): the new branch keeps the mirror (run.keep_mirror)"));
+                }
+                return s;
+            }
+            self.out.log(&format!("  the critical mode is antisymmetric about the x axis (its symmetric part {part:.1e} of it, curvature {rho:.4e} against {lambda:.4e}): the new branch leaves the mirror"));
+            return mode;
+        }
         if !(part >= 0.1) || part > 0.999 {
             return mode;
         }

@@ -14,7 +14,6 @@ pub mod curve;
 pub mod events;
 pub mod hysteresis;
 pub mod instability;
-pub mod mirror;
 pub mod output;
 pub mod pitchfork;
 pub mod plots;
@@ -30,6 +29,13 @@ pub use state::{Critical, RunState};
 /// `model`, writing into `dir`; log lines go to stderr when `verbose`.
 pub fn run(scene: crate::scene::Scene, model: crate::model::Model, dir: &std::path::Path, resume: Option<RunState>, progress_bar: bool, verbose: bool) -> crate::error::Result<RunState> {
     let settings = solve::Settings::from_scene(&scene, &model);
+    if scene.run.keep_mirror && settings.mirror.is_none() {
+        return Err(crate::error::Error::invalid(
+            "run.keep_mirror",
+            true,
+            "false for this sheet: its lattice has no mirror symmetry about the x axis (a row along x through the tip, every vertex's image a vertex)",
+        ));
+    }
     let mut out = output::Output::new(dir, progress_bar, verbose)?;
     if let Some(s) = &resume {
         out.log(&format!(

@@ -57,7 +57,7 @@ pub struct Runner<'o> {
     /// The counters when the last row was accepted (the next row's profile starts here).
     step_start: crate::profile::Snapshot,
     /// The reference sheet's mirror symmetry about the x axis, if it has one.
-    pub(super) mirror: Option<super::mirror::Mirror>,
+    pub(super) mirror: Option<crate::mesh::mirror::Mirror>,
     /// Trials are a bracket's ([`Runner::locate`]): each first tries
     /// Newton-Raphson to the branch's stationary point ([`Runner::trial`]).
     bracketing: bool,
@@ -80,7 +80,7 @@ impl<'o> Runner<'o> {
                 *settings.factor.borrow_mut() = Some(chol);
             }
         }
-        let mirror = super::mirror::Mirror::of(&model.mesh.positions, d);
+        let mirror = crate::mesh::mirror::Mirror::of(&model.mesh.positions, d);
         Runner { spec, model, settings, state, d, rings, thresholds, out, started: std::time::Instant::now(), seconds_before, step_start: crate::profile::snapshot(), mirror, bracketing: false }
     }
 
@@ -126,15 +126,23 @@ impl<'o> Runner<'o> {
                 Ok((st, mut chol)) => {
                     let tz = 3 * self.model.tip() + 2;
                     let neutral = st.is_neutral().then_some(st.mode.as_slice());
+                    // where the scene keeps the mirror, so does the predictor
+                    let kept = self.settings.kept_mirror(&s.x);
+                    let keep = |mut t: Option<Vec<f64>>| {
+                        if let (Some(t), Some(m)) = (t.as_mut(), kept) {
+                            m.symmetrize(t);
+                        }
+                        t
+                    };
                     match target {
                         Target::Force(_) => {
-                            tangent = super::solve::tangent(&p, &mut chol, st.shift, &s.x, &target, neutral);
+                            tangent = keep(super::solve::tangent(&p, &mut chol, st.shift, &s.x, &target, neutral));
                             slope = tangent.as_ref().map_or(f64::NAN, |t| -1.0 / t[tz]);
                         }
                         _ => {
                             // the z-controlled tangent dx/dz: the predictor of
                             // displacement control, and dF/dz = -(H t)_tip,z
-                            let t = super::solve::tangent(&p, &mut chol, st.shift, &s.x, &Target::Displacement(s.z), neutral);
+                            let t = keep(super::solve::tangent(&p, &mut chol, st.shift, &s.x, &Target::Displacement(s.z), neutral));
                             if let Some(t) = &t {
                                 let mut ht = vec![0.0; t.len()];
                                 self.model.hvp(&s.x, t, &mut ht);

@@ -43,7 +43,16 @@ pub struct Settings {
     /// `Runner::correct` for a bracket's trials, whose question is whether the
     /// branch's state at the trial's control is a minimum or a saddle.
     pub stationary: std::cell::Cell<bool>,
+    /// The sheet's mirror about the x axis where the scene keeps it
+    /// (`run.keep_mirror`; [`Settings::kept_mirror`]).
+    pub mirror: Option<crate::mesh::mirror::Mirror>,
 }
+
+/// A state whose largest per-coordinate distance from its mirror image is
+/// at most this (sigma) counts as mirror-symmetric for `run.keep_mirror`:
+/// the reference lattice's round-off, far below any branch that left the
+/// mirror (its first state is pushed by `run.perturbation`, 1e-2).
+pub const MIRROR_TOLERANCE: f64 = 1e-9;
 
 pub struct Solved {
     pub x: Vec<f64>,
@@ -86,6 +95,12 @@ pub fn solve_observed(model: &mut Model, s: &Settings, start: &[f64], target: Ta
         }
         Target::Arclength { .. } => model.set_force(0.0),
     }
+    // a symmetric start of a scene that keeps the mirror: made symmetric to
+    // the last bit, and the minimization restricted to symmetric fields
+    let kept = s.kept_mirror(&x);
+    if let Some(m) = kept {
+        m.symmetrize(&mut x);
+    }
     model.refresh(&x);
     let (x, report) = match target {
         Target::Arclength { z0, f0, tz: t_z, tf, h, f_scale } => {
@@ -93,14 +108,16 @@ pub fn solve_observed(model: &mut Model, s: &Settings, start: &[f64], target: Ta
             arclength::correct(model, s, x, &plane)
         }
         _ => {
-            let p = problem(model, s, &target);
+            let mut p = problem(model, s, &target);
+            p.mirror = kept;
             let mut m: Box<dyn crate::minimize::Minimizer> =
                 if s.stationary.get() { Box::new(crate::minimize::newton_raphson::NewtonRaphson::default()) } else { s.method.build() };
             if let Some(f) = s.factor.borrow_mut().take() {
                 m.warm(f);
             }
             if !s.stationary.get() {
-                if let Some(v) = s.neutral.borrow_mut().take() {
+                // (a soft mode the restriction leaves out already is not handed on)
+                if let Some(v) = s.neutral.borrow_mut().take().filter(|v| kept.is_none_or(|mm| mostly_symmetric(mm, v.mode()))) {
                     m.neutral(v);
                 }
             }
@@ -119,7 +136,19 @@ pub fn solve_observed(model: &mut Model, s: &Settings, start: &[f64], target: Ta
     Solved { x, force, z, report }
 }
 
+/// Whether at least half of `v`'s norm is its mirror-symmetric part.
+fn mostly_symmetric(m: &crate::mesh::mirror::Mirror, v: &[f64]) -> bool {
+    use crate::minimize::problem::norm;
+    norm(&m.symmetric_part(v)) >= 0.5 * norm(v)
+}
+
 impl Settings {
+    /// The mirror a minimization from `x` keeps: the scene's
+    /// (`run.keep_mirror`) where `x` is symmetric to [`MIRROR_TOLERANCE`].
+    pub fn kept_mirror(&self, x: &[f64]) -> Option<&crate::mesh::mirror::Mirror> {
+        self.mirror.as_ref().filter(|m| m.asymmetry(x) <= MIRROR_TOLERANCE)
+    }
+
     /// From the scene's `[load]` (tip mode) and `[minimize]` (method, ftol, limits).
     pub fn from_scene(scene: &crate::scene::Scene, model: &Model) -> Self {
         let m = &scene.minimize;
@@ -136,6 +165,7 @@ impl Settings {
             factor: Default::default(),
             neutral: Default::default(),
             stationary: Default::default(),
+            mirror: scene.run.keep_mirror.then(|| crate::mesh::mirror::Mirror::of(&model.mesh.positions, scene.sheet.spacing)).flatten(),
         }
     }
 }

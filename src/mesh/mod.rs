@@ -2,6 +2,7 @@
 //! topology (bonds, triangles, hinges) derived from triangles.
 pub mod cone;
 pub mod disk;
+pub mod mirror;
 pub mod placement;
 pub mod ring;
 pub mod topology;

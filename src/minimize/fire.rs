@@ -87,7 +87,7 @@ impl Minimizer for Fire {
                 *v = (1.0 - self.alpha) * *v + c * fi;
             }
         }
-        p.project(&mut self.v);
+        p.restrict(&mut self.v);
         // conservative advancement: a step that would close a contact pair
         // by more than a fraction of its gap is cut, and the velocity with it
         let dx: Vec<f64> = self.v.iter().map(|v| self.dt * v).collect();

@@ -59,6 +59,11 @@ impl Neutral {
         Neutral { v: mode.clone(), anchor: mode, vmax, lambda: f64::NAN, active, ftol, lambda_max }
     }
 
+    /// The anchor's mode (unit norm).
+    pub fn mode(&self) -> &[f64] {
+        &self.anchor
+    }
+
     pub fn active(&self) -> bool {
         self.active
     }

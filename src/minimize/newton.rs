@@ -250,7 +250,7 @@ impl Minimizer for Newton {
                 }
             }
             self.cholesky.solve(&mut d);
-            p.project(&mut d);
+            p.restrict(&mut d);
             self.limit(&mut d, &s.g);
             if !(max_step(&d) <= CHORD_CAP) {
                 // near an instability the stale factor amplifies the force's
@@ -275,7 +275,7 @@ impl Minimizer for Newton {
                 nm.refresh(p, &s.x, &mut self.cholesky);
             }
             self.cholesky.solve(&mut d);
-            p.project(&mut d);
+            p.restrict(&mut d);
             self.limit(&mut d, &s.g);
             (mu, mu_min)
         };

@@ -152,7 +152,7 @@ impl Minimizer for NewtonPcg {
         neutral.inspect(|nm| nm.deflate(&mut r));
         let mut z = r.clone();
         self.cholesky.solve(&mut z);
-        p.project(&mut z);
+        p.restrict(&mut z);
         neutral.inspect(|nm| nm.deflate(&mut z));
         let mut dir = z.clone();
         let mut rz = dot(&r, &z);
@@ -187,7 +187,7 @@ impl Minimizer for NewtonPcg {
             }
             z.copy_from_slice(&r);
             self.cholesky.solve(&mut z);
-            p.project(&mut z);
+            p.restrict(&mut z);
             neutral.inspect(|nm| nm.deflate(&mut z));
             let rz1 = dot(&r, &z);
             let beta = rz1 / rz;

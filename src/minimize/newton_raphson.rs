@@ -104,14 +104,14 @@ impl NewtonRaphson {
         let reject = |why: String| if chord { Ok(None) } else { Err(why) };
         let mut d: Vec<f64> = s.g.iter().map(|v| -v).collect();
         self.cholesky.solve(&mut d);
-        p.project(&mut d);
+        p.restrict(&mut d);
         let mut hd = vec![0.0; d.len()];
         p.hvp(&s.x, &d, &mut hd);
         let mut r: Vec<f64> = s.g.iter().zip(&hd).map(|(g, a)| -g - a).collect();
-        p.project(&mut r);
+        p.restrict(&mut r);
         let r0 = norm(&r);
         self.cholesky.solve(&mut r);
-        p.project(&mut r);
+        p.restrict(&mut r);
         d.iter_mut().zip(&r).for_each(|(di, ri)| *di += ri);
         if !chord && !(r0 <= 1e-3 * norm(&s.g)) {
             return Err(format!("the unpivoted L D L^T solve is inaccurate (residual {:.1e} of the force's {:.1e})", r0, norm(&s.g)));

@@ -43,7 +43,7 @@ impl LaggedCholesky {
         self.age += 1;
         let mut z = g.to_vec();
         self.cholesky.solve(&mut z);
-        p.project(&mut z);
+        p.restrict(&mut z);
         Some(z)
     }
 }

@@ -22,6 +22,16 @@ pub struct Problem<'a> {
     pub tip_mode: TipMode,
     /// `true` for every coordinate the minimizer may move.
     pub free: Vec<bool>,
+    /// Where set, the minimization keeps the sheet's mirror symmetry about
+    /// the x axis (`run.keep_mirror`): the gradient, the Hessian's products
+    /// and every method's steps are restricted to the symmetric fields
+    /// ([`Problem::restrict`]), so a symmetric start stays symmetric to the
+    /// last bit and no step has a component along an antisymmetric mode
+    /// (the paper sheet's wrinkle orientation, of curvature 1e-8, whose
+    /// round-off components a Newton step divides by that curvature). The
+    /// second-order check builds its own Problem without it and sees every
+    /// mode.
+    pub mirror: Option<&'a crate::mesh::mirror::Mirror>,
     evals: AtomicUsize,
     hvps: AtomicUsize,
     factorizations: AtomicUsize,
@@ -56,6 +66,7 @@ impl<'a> Problem<'a> {
             model,
             tip_mode,
             free,
+            mirror: None,
             evals: AtomicUsize::new(0),
             hvps: AtomicUsize::new(0),
             factorizations: AtomicUsize::new(0),
@@ -75,6 +86,15 @@ impl<'a> Problem<'a> {
         }
     }
 
+    /// [`Problem::project`], then, where the problem keeps the mirror, the
+    /// symmetric part: what a step or a search direction may be.
+    pub fn restrict(&self, v: &mut [f64]) {
+        self.project(v);
+        if let Some(m) = self.mirror {
+            m.symmetrize(v);
+        }
+    }
+
     pub fn energy(&self, x: &[f64]) -> f64 {
         self.evals.fetch_add(1, Ordering::Relaxed);
         self.model.energy(x)
@@ -84,7 +104,7 @@ impl<'a> Problem<'a> {
     pub fn energy_gradient(&self, x: &[f64], g: &mut [f64]) -> f64 {
         self.evals.fetch_add(1, Ordering::Relaxed);
         let e = self.model.energy_gradient(x, g);
-        self.project(g);
+        self.restrict(g);
         e
     }
 
@@ -99,9 +119,9 @@ impl<'a> Problem<'a> {
     pub fn hvp(&self, x: &[f64], v: &[f64], out: &mut [f64]) {
         self.hvps.fetch_add(1, Ordering::Relaxed);
         let mut vp = v.to_vec();
-        self.project(&mut vp);
+        self.restrict(&mut vp);
         self.model.hvp(x, &vp, out);
-        self.project(out);
+        self.restrict(out);
     }
 
     /// The assembled Hessian with held rows and columns replaced by the identity

@@ -133,6 +133,17 @@ pub struct RunSpec {
     pub perturbation: f64,
     /// Seed of the random fallback perturbation.
     pub seed: u64,
+    /// The minimizations keep the sheet's mirror symmetry about the x axis
+    /// while the state they start from has it (to 1e-9 sigma): their
+    /// gradients, Hessian products, steps and the branch's tangent are
+    /// restricted to the symmetric fields, and the branch stays exactly
+    /// symmetric until the run leaves a saddle along an antisymmetric mode.
+    /// The second-order check still sees every mode. For sheets whose
+    /// wrinkled branch has a nearly neutral antisymmetric mode (the paper's
+    /// R = 290.7: the wrinkle's orientation against the lattice, curvature
+    /// 1e-8), on which Newton's steps fail (README, Where the time goes).
+    /// Needs a mirror-symmetric lattice (a row along x through the tip).
+    pub keep_mirror: bool,
     /// After the d-cone, trace its branch back (decreasing the control) to
     /// where it ends (`dcone_end`) and locate the Maxwell point of the two
     /// branches (`dcone_maxwell`), then go on forward.
@@ -169,6 +180,7 @@ impl Default for RunSpec {
             slide_tolerance: None,
             perturbation: 1e-2,
             seed: 1,
+            keep_mirror: false,
             trace_back: true,
             stop_after_dcone: false,
             force_scale: None,

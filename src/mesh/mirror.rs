@@ -16,6 +16,7 @@
 //! returned the mode symmetric already, and there the mirror-aligned
 //! wrinkle sits at the maximum of its orientation energy (lambda_min
 //! drifting through -1e-8 at z = 0.455 sigma).
+#[derive(Clone, Debug)]
 pub struct Mirror {
     /// The vertex at `(x, -y, z)` of each vertex of the reference sheet.
     partner: Vec<usize>,
@@ -51,6 +52,25 @@ impl Mirror {
     pub fn symmetric_part(&self, v: &[f64]) -> Vec<f64> {
         v.iter().zip(self.image(v)).map(|(a, b)| 0.5 * (a + b)).collect()
     }
+
+    /// `v <- (v + M v) / 2` in place, exactly symmetric in floating point: a
+    /// vertex and its partner get the same x and z (`0.5 (a + b)` either
+    /// way round) and opposite y, and a vertex on the axis y = 0. A state
+    /// made symmetric so stays symmetric to the last bit under steps made so.
+    pub fn symmetrize(&self, v: &mut [f64]) {
+        for (i, &j) in self.partner.iter().enumerate() {
+            if j < i {
+                continue;
+            }
+            let (x, y, z) = (0.5 * (v[3 * i] + v[3 * j]), 0.5 * (v[3 * i + 1] - v[3 * j + 1]), 0.5 * (v[3 * i + 2] + v[3 * j + 2]));
+            v[3 * i] = x;
+            v[3 * i + 1] = y;
+            v[3 * i + 2] = z;
+            v[3 * j] = x;
+            v[3 * j + 1] = -y;
+            v[3 * j + 2] = z;
+        }
+    }
 }
 
 #[cfg(test)]
@@ -70,6 +90,11 @@ mod tests {
         // the antisymmetric rest is odd
         let a: Vec<f64> = v.iter().zip(&s).map(|(v, s)| v - s).collect();
         assert!(m.image(&a).iter().zip(&a).all(|(p, q)| (p + q).abs() < 1e-15));
+        // in place, to the last bit
+        let mut w = v.clone();
+        m.symmetrize(&mut w);
+        assert_eq!(m.asymmetry(&w), 0.0);
+        assert!(w.iter().zip(&s).all(|(a, b)| (a - b).abs() < 1e-15));
         // one vertex off the mirror: no map
         let mut x1 = x0.clone();
         x1[9 + 1] += 0.1;
