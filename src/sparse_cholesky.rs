@@ -152,6 +152,12 @@ impl Cholesky {
         (self.ok && !self.ldlt).then_some(self.shift)
     }
 
+    /// The last factorization succeeded and was of the Hessian itself, not
+    /// shifted (an `L L^T` or an `L D L^T`).
+    pub fn unshifted(&self) -> bool {
+        self.ok && self.shift == 0.0
+    }
+
     /// The last factorization succeeded (an `L L^T` of any shift or an `L D L^T`).
     pub fn factored_ok(&self) -> bool {
         self.ok

@@ -322,6 +322,54 @@ fn definite(p: &Problem, x: &[f64], n: usize, steps: usize, chol: Cholesky, shif
     (stability, chol)
 }
 
+/// The lowest eigenpair of the Hessian on the fields the restricted
+/// problem `p` keeps ([`Problem::restrict`]: those symmetric about the x
+/// axis, `run.keep_mirror`), at `x`, from `chol`, the unshifted factor
+/// (`L L^T` or `L D L^T`) of the full Hessian there that
+/// [`analyze_reusing`] left, or its `L L^T` of `H + shift I`: no
+/// factorization. Lanczos on the restricted inverse: from an `L D L^T`,
+/// first for a negative eigenvalue (confirmed as in [`analyze_reusing`]:
+/// converged, a negative Rayleigh quotient, below `-SADDLE_TOLERANCE`);
+/// else for the largest inverse eigenvalue, the restricted Hessian's lowest
+/// (less the shift). None when `chol` is no such factor or Lanczos does
+/// not converge. `lambda_min_all` is left NaN.
+pub fn restricted_lowest(p: &Problem, x: &[f64], chol: Cholesky) -> (Option<Stability>, Cholesky) {
+    // an L L^T of H + shift I (definite), or an unshifted L D L^T
+    let definite_shift = chol.factored_shift();
+    if definite_shift.is_none() && !chol.unshifted() {
+        return (None, chol);
+    }
+    let shift = definite_shift.unwrap_or(0.0);
+    let n = x.len();
+    let cell = std::cell::RefCell::new(chol);
+    let found = {
+        let op = |v: &[f64]| {
+            let mut w = v.to_vec();
+            cell.borrow_mut().solve(&mut w);
+            w
+        };
+        let restrict = |v: &mut [f64]| p.restrict(v);
+        let rayleigh = |m: &[f64]| {
+            let mut hv = vec![0.0; n];
+            p.hvp(x, m, &mut hv);
+            dot(m, &hv)
+        };
+        let negative = if definite_shift.is_none() {
+            let (theta, mode, k, residual) = lanczos(n, 60, &op, &restrict, Wanted::MostNegative);
+            (theta < 0.0 && residual <= TRUSTED_RESIDUAL && rayleigh(&mode) < 0.0 && 1.0 / theta < -SADDLE_TOLERANCE)
+                .then(|| Stability { lambda_min: 1.0 / theta, lambda_min_all: f64::NAN, lambda_rotation: 0.0, shift: 0.0, steps: k, residual, mode })
+        } else {
+            None
+        };
+        negative.or_else(|| {
+            let (theta, mode, k, residual) = lanczos(n, 60, &op, &restrict, Wanted::Largest);
+            (theta > 0.0 && residual <= TRUSTED_RESIDUAL)
+                .then(|| Stability { lambda_min: 1.0 / theta - shift, lambda_min_all: f64::NAN, lambda_rotation: 0.0, shift, steps: k, residual, mode })
+        })
+    };
+    (found, cell.into_inner())
+}
+
 /// True when the (indefinite, unpivoted) factor in `chol` solves `H y = b`
 /// for a random `b` with a normwise backward error
 /// `|H y - b| / (|H| |y| + |b|)` of at most 1e-12 (a stable solve gives

@@ -439,3 +439,54 @@ fn newton_keeps_a_neutral_mode_and_drops_a_stiff_one() {
         assert_eq!(rt.iterations, rf.iterations);
     }
 }
+
+/// `stability::restricted_lowest` (`run.keep_mirror`) against a dense
+/// eigensolver on the fields symmetric about the x axis: at a minimum
+/// (a factor of the slightly shifted Hessian: the rigid rotation is free)
+/// and at the free tip's saddle (an `L D L^T`).
+#[test]
+fn the_symmetric_fields_lowest_eigenvalue_agrees_with_a_dense_eigensolver() {
+    let sc = scene_with_hole("radius = 4.0", "[initial]\nnoise = 0.0\n[load]\nforce = 40.0\n", 2.0);
+    let (model, x0) = generated(&sc);
+    let mirror = dcone::mesh::mirror::Mirror::of(&model.mesh.positions, sc.sheet.spacing).expect("a mirror-symmetric lattice");
+    let (xm, r) = run(&model, Method::Newton, TipMode::Axis, x0, &Params { ftol: 1e-9, ..Default::default() });
+    assert_eq!(r.status, Termination::Converged);
+    let mut xm = xm;
+    mirror.symmetrize(&mut xm);
+    for (tip, saddle) in [(TipMode::Axis, false), (TipMode::Free, true)] {
+        let full = Problem::new(&model, tip);
+        let (s, chol) = dcone::stability::analyze_reusing(&full, &xm, false, Default::default()).unwrap();
+        let mut p = Problem::new(&model, tip);
+        p.mirror = Some(&mirror);
+        let (sym, _) = dcone::stability::restricted_lowest(&p, &xm, chol);
+        let sym = sym.expect("converged");
+        // the dense Hessian on an orthonormal basis of the symmetric free fields
+        let h = dcone::model::symmetric_dense(&full.hessian(&xm));
+        let n = xm.len();
+        let mut basis: Vec<Vec<f64>> = Vec::new();
+        for k in 0..n {
+            let mut e = vec![0.0; n];
+            e[k] = 1.0;
+            p.restrict(&mut e);
+            let norm = e.iter().map(|v| v * v).sum::<f64>().sqrt();
+            // one basis vector per vertex pair and coordinate: keep it once
+            if norm > 0.0 && basis.iter().all(|b| b.iter().zip(&e).map(|(a, c)| a * c).sum::<f64>().abs() < 1e-12) {
+                basis.push(e.iter().map(|v| v / norm).collect());
+            }
+        }
+        let m = basis.len();
+        let hb: Vec<Vec<f64>> = basis.iter().map(|b| (0..n).map(|i| (0..n).map(|j| h[(i, j)] * b[j]).sum()).collect()).collect();
+        let hs = nalgebra::DMatrix::from_fn(m, m, |i, j| basis[i].iter().zip(&hb[j]).map(|(a, c)| a * c).sum::<f64>());
+        let dense = nalgebra::SymmetricEigen::new(hs).eigenvalues.iter().cloned().fold(f64::INFINITY, f64::min);
+        println!("{tip:?}: full lambda_min {:.6e}, symmetric fields {:.6e} (dense {dense:.6e}), {} basis vectors of {n}", s.lambda_min, sym.lambda_min, m);
+        assert_eq!(s.is_saddle(1e-8), saddle);
+        assert!((sym.lambda_min - dense).abs() < 1e-6 * dense.abs().max(1.0), "restricted {} against dense {dense}", sym.lambda_min);
+        // a minimum's lowest mode is symmetric here; at the saddle the
+        // symmetric fields hold a negative eigenvalue too (the tip's tilt
+        // along x), which an `L D L^T` reports as the one nearest zero
+        assert_eq!(sym.lambda_min < -1e-8, saddle);
+        if !saddle {
+            assert!((sym.lambda_min - s.lambda_min).abs() < 1e-6 * s.lambda_min.abs(), "{} against {}", sym.lambda_min, s.lambda_min);
+        }
+    }
+}

@@ -723,9 +723,7 @@ impl Runner<'_> {
             p.hvp(x, &s, &mut hs);
             let rho = dot(&s, &hs);
             if part > 1e-6 && rho < 0.5 * lambda {
-                if part <= 0.999 {
-                    self.out.log(&format!("  the critical mode is left along its part symmetric about the x axis ({part:.3} of it, curvature {rho:.4e} against {lambda:.4e}): the new branch keeps the mirror (run.keep_mirror)"));
-                }
+                self.out.log(&format!("  the critical mode is left along its part symmetric about the x axis ({part:.3} of it, curvature {rho:.4e} against {lambda:.4e}): the new branch keeps the mirror (run.keep_mirror)"));
                 return s;
             }
             self.out.log(&format!("  the critical mode is antisymmetric about the x axis (its symmetric part {part:.1e} of it, curvature {rho:.4e} against {lambda:.4e}): the new branch leaves the mirror"));

@@ -123,7 +123,11 @@ impl<'o> Runner<'o> {
             let p = problem(&self.model, &self.settings, &target);
             let chol = self.settings.factor.borrow_mut().take().unwrap_or_default();
             match analyze_reusing(&p, &s.x, false, chol) {
-                Ok((st, mut chol)) => {
+                Ok((st, chol)) => {
+                    let (st, mut chol, note) = kept_sector(&self.model, &self.settings, &s.x, target, st, chol);
+                    if let Some(note) = note {
+                        self.out.log(&note);
+                    }
                     let tz = 3 * self.model.tip() + 2;
                     let neutral = st.is_neutral().then_some(st.mode.as_slice());
                     // where the scene keeps the mirror, so does the predictor
@@ -220,7 +224,7 @@ impl<'o> Runner<'o> {
         c.reach = reach;
         c.verdict = trial::verdict(c.report.status, c.moved, reach, c.saddle());
         self.out.log(&format!(
-            "  trial h = {h:.6e}: F = {:.6} z = {:.6} {} ({} it, {:.3} from the prediction, predicted {predicted:.3}, reach {:.3}, {:.2} s) lambda_min {:.4e} ({} Lanczos{}){}{}",
+            "  trial h = {h:.6e}: F = {:.6} z = {:.6} {} ({} it, {:.3} from the prediction, predicted {predicted:.3}, reach {:.3}, {:.2} s) lambda_min {:.4e} ({} Lanczos{}){}{}{}",
             c.force,
             c.z,
             c.verdict.key(),
@@ -237,6 +241,12 @@ impl<'o> Runner<'o> {
                 _ => String::new(),
             },
             if handed { format!(", the anchor's soft mode (lambda_min {:.1e}) handed to Newton", from.lambda) } else { String::new() },
+            // run.keep_mirror: whether the state kept it
+            match &self.settings.mirror {
+                Some(_) if self.settings.kept_mirror(&c.x).is_some() => ", mirror kept".to_string(),
+                Some(m) => format!(", mirror left (asymmetry {:.1e})", m.asymmetry(&c.x)),
+                None => String::new(),
+            },
             if c.verdict == Verdict::Failed { format!(": {} ({})", c.report.status.key(), c.report.message) } else { String::new() }
         ));
         c
@@ -700,5 +710,41 @@ impl<'o> Runner<'o> {
             }
         }
         self.accept(c, Vec::new())
+    }
+}
+
+/// Where the scene keeps the mirror and `x` has it (`run.keep_mirror`):
+/// a check whose lowest mode is antisymmetric with an eigenvalue between
+/// `-ANTISYMMETRIC_NEUTRAL` and `-SADDLE_TOLERANCE` (a saddle by the
+/// tolerance, but only along the lattice's weak pinning of the
+/// wrinkle's orientation) is replaced by the symmetric fields' lowest
+/// eigenpair from the same factor, the antisymmetric eigenvalue kept as
+/// `lambda_min_all`; the log says so. Else `st` as it is.
+fn kept_sector(model: &Model, settings: &Settings, x: &[f64], target: Target, st: crate::stability::Stability, chol: crate::sparse_cholesky::Cholesky) -> (crate::stability::Stability, crate::sparse_cholesky::Cholesky, Option<String>) {
+    use crate::stability::SADDLE_TOLERANCE;
+    let soft_antisymmetric = settings.kept_mirror(x).is_some_and(|m| !super::solve::mostly_symmetric(m, &st.mode));
+    if !(soft_antisymmetric && st.converged() && st.is_saddle(SADDLE_TOLERANCE) && st.lambda_min >= -super::solve::ANTISYMMETRIC_NEUTRAL) {
+        return (st, chol, None);
+    }
+    let mut p = problem(model, &settings, &target);
+    p.mirror = settings.kept_mirror(x);
+    let (found, chol) = crate::stability::restricted_lowest(&p, x, chol);
+    match found {
+        Some(mut sym) => {
+            let note = format!(
+                "  the lowest mode is antisymmetric about the x axis (lambda {:.4e}, above -{:.0e}: run.keep_mirror takes it for neutral); the symmetric fields' lowest: lambda {:.4e} ({} Lanczos)",
+                st.lambda_min,
+                super::solve::ANTISYMMETRIC_NEUTRAL,
+                sym.lambda_min,
+                sym.steps
+            );
+            sym.lambda_min_all = st.lambda_min;
+            sym.lambda_rotation = st.lambda_rotation;
+            (sym, chol, Some(note))
+        }
+        None => {
+            let note = format!("  the lowest mode is antisymmetric (lambda {:.4e}); the symmetric fields' Lanczos did not converge: the state stays a saddle", st.lambda_min);
+            (st, chol, Some(note))
+        }
     }
 }

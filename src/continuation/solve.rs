@@ -54,6 +54,18 @@ pub struct Settings {
 /// mirror (its first state is pushed by `run.perturbation`, 1e-2).
 pub const MIRROR_TOLERANCE: f64 = 1e-9;
 
+/// Where the mirror is kept (`run.keep_mirror`), an antisymmetric lowest
+/// mode with an eigenvalue between this and `-SADDLE_TOLERANCE` does not
+/// make the state a saddle: the branch's stability is then the symmetric
+/// fields' lowest eigenvalue ([`crate::stability::restricted_lowest`]). On
+/// the paper's sheet the wrinkle's orientation against the lattice is such
+/// a mode: -2.7e-9 at z = 0.357 sigma, -8.6e-9 at 0.442, -1.8e-8 at 0.526,
+/// a barrier of the lattice's, far below the thermal energy of the
+/// paper's MD; an antisymmetric instability proper crosses zero at a slope
+/// of 1e-4 per sigma of z (the symmetry breakings) and passes this within
+/// 0.01 sigma.
+pub const ANTISYMMETRIC_NEUTRAL: f64 = 1e-6;
+
 pub struct Solved {
     pub x: Vec<f64>,
     /// Tip force: the prescribed one, or the sheet's reaction.
@@ -116,8 +128,15 @@ pub fn solve_observed(model: &mut Model, s: &Settings, start: &[f64], target: Ta
                 m.warm(f);
             }
             if !s.stationary.get() {
-                // (a soft mode the restriction leaves out already is not handed on)
-                if let Some(v) = s.neutral.borrow_mut().take().filter(|v| kept.is_none_or(|mm| mostly_symmetric(mm, v.mode()))) {
+                // where the mirror is kept, a soft mode mostly antisymmetric
+                // is left out by the restriction already and is not handed
+                // on, and a mostly symmetric one is handed on symmetric
+                let handed = s.neutral.borrow_mut().take();
+                let handed = match kept {
+                    None => handed,
+                    Some(mm) => handed.filter(|v| mostly_symmetric(mm, v.mode())).map(|v| v.restricted(|w| mm.symmetrize(w))),
+                };
+                if let Some(v) = handed {
                     m.neutral(v);
                 }
             }
@@ -137,7 +156,7 @@ pub fn solve_observed(model: &mut Model, s: &Settings, start: &[f64], target: Ta
 }
 
 /// Whether at least half of `v`'s norm is its mirror-symmetric part.
-fn mostly_symmetric(m: &crate::mesh::mirror::Mirror, v: &[f64]) -> bool {
+pub fn mostly_symmetric(m: &crate::mesh::mirror::Mirror, v: &[f64]) -> bool {
     use crate::minimize::problem::norm;
     norm(&m.symmetric_part(v)) >= 0.5 * norm(v)
 }

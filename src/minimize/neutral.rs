@@ -64,6 +64,15 @@ impl Neutral {
         &self.anchor
     }
 
+    /// The same soft mode with `restrict` applied to it (the symmetric part
+    /// of a mode that a minimization keeping the mirror leaves out, so that
+    /// its deflations keep the steps exactly symmetric), renormalized.
+    pub fn restricted(self, restrict: impl Fn(&mut [f64])) -> Self {
+        let mut mode = self.anchor;
+        restrict(&mut mode);
+        Neutral::new(mode, self.ftol, self.lambda_max)
+    }
+
     pub fn active(&self) -> bool {
         self.active
     }
@@ -81,7 +90,7 @@ impl Neutral {
         }
         let mut w = self.anchor.clone();
         chol.solve(&mut w);
-        p.project(&mut w);
+        p.restrict(&mut w);
         let n = dot(&w, &w).sqrt();
         if !(n > 0.0 && n.is_finite()) {
             self.active = false;
