@@ -663,7 +663,7 @@ impl Runner<'_> {
             let x = current.x.clone();
             let (next, _) = self.descend_both(&x, &mode, target, round);
             match next {
-                Some(n) => current = n,
+                Some(n) => current = self.mirror_regained(n, target),
                 None => break,
             }
         }
@@ -684,6 +684,39 @@ impl Runner<'_> {
         }
         self.out.log("  warning: no perturbation left the saddle; accepting it (status saddle)");
         c
+    }
+
+    /// A scene that keeps the mirror (`run.keep_mirror`), after leaving a
+    /// saddle of the kept branch along an antisymmetric mode: where the state
+    /// reached `c` is within a tenth of `run.perturbation` of its mirror
+    /// image (the flat valley of the paper sheet's wrinkle orientation ends
+    /// on the other orientation symmetric about the x axis, where the
+    /// minimizer stops short by what the force tolerance allows), its
+    /// symmetric part minimized with the mirror kept; that state where it is
+    /// no saddle (the check of every mode, with `ANTISYMMETRIC_NEUTRAL`),
+    /// else `c`.
+    fn mirror_regained(&mut self, c: Candidate, target: Target) -> Candidate {
+        let Some(m) = self.settings.mirror.as_ref() else { return c };
+        let asymmetry = m.asymmetry(&c.x);
+        if !c.converged() || asymmetry <= super::solve::MIRROR_TOLERANCE || asymmetry > 0.1 * self.spec.perturbation {
+            return c;
+        }
+        let mut x = c.x.clone();
+        m.symmetrize(&mut x);
+        let t = self.evaluate(&x, target, &c.branch, None);
+        let regained = t.converged() && !t.saddle();
+        self.out.log(&format!(
+            "  the state reached is {asymmetry:.1e} from its mirror image: its symmetric part minimized with the mirror kept, {} ({} it, lambda_min {:.4e}){}",
+            t.report.status.key(),
+            t.report.iterations,
+            t.lambda(),
+            if regained { ": the branch keeps the mirror" } else { ": not a minimum, the state reached stands" }
+        ));
+        if regained {
+            t
+        } else {
+            c
+        }
     }
 
     /// The mode to leave the saddle `x` along: where `x` is mirror-symmetric
