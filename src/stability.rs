@@ -229,7 +229,7 @@ pub fn analyze_reusing(p: &Problem, x: &[f64], all: bool, chol: Cholesky) -> Res
                 let (theta, mode, k, residual) = lanczos(n, steps, &op_rot, &proj_rot, Wanted::MostNegative);
                 let mut hv = vec![0.0; n];
                 p.hvp(x, &mode, &mut hv);
-                let confirmed = theta < 0.0 && residual <= TRUSTED_RESIDUAL && dot(&mode, &hv) < 0.0 && 1.0 / theta < -SADDLE_TOLERANCE;
+                let confirmed = confirms_saddle(theta, residual, dot(&mode, &hv));
                 confirmed.then(|| {
                     let lambda_min_all = if all {
                         let t = lanczos(n, steps, &op, &proj_free, Wanted::MostNegative).0;
@@ -322,6 +322,13 @@ fn definite(p: &Problem, x: &[f64], n: usize, steps: usize, chol: Cholesky, shif
     (stability, chol)
 }
 
+/// Whether a Ritz value `theta` of an indefinite inverse (its residual,
+/// and its vector's Rayleigh quotient on the Hessian) confirms a saddle:
+/// converged, negative curvature, below `-SADDLE_TOLERANCE`.
+fn confirms_saddle(theta: f64, residual: f64, rayleigh: f64) -> bool {
+    theta < 0.0 && residual <= TRUSTED_RESIDUAL && rayleigh < 0.0 && 1.0 / theta < -SADDLE_TOLERANCE
+}
+
 /// The lowest eigenpair of the Hessian on the fields the restricted
 /// problem `p` keeps ([`Problem::restrict`]: those symmetric about the x
 /// axis, `run.keep_mirror`), at `x`, from `chol`, the unshifted factor
@@ -356,8 +363,8 @@ pub fn restricted_lowest(p: &Problem, x: &[f64], chol: Cholesky) -> (Option<Stab
         };
         let negative = if definite_shift.is_none() {
             let (theta, mode, k, residual) = lanczos(n, 60, &op, &restrict, Wanted::MostNegative);
-            (theta < 0.0 && residual <= TRUSTED_RESIDUAL && rayleigh(&mode) < 0.0 && 1.0 / theta < -SADDLE_TOLERANCE)
-                .then(|| Stability { lambda_min: 1.0 / theta, lambda_min_all: f64::NAN, lambda_rotation: 0.0, shift: 0.0, steps: k, residual, mode })
+            // (the Rayleigh quotient, a product, only for a negative value)
+            (theta < 0.0 && confirms_saddle(theta, residual, rayleigh(&mode))).then(|| Stability { lambda_min: 1.0 / theta, lambda_min_all: f64::NAN, lambda_rotation: 0.0, shift: 0.0, steps: k, residual, mode })
         } else {
             None
         };

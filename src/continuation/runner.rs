@@ -80,7 +80,7 @@ impl<'o> Runner<'o> {
                 *settings.factor.borrow_mut() = Some(chol);
             }
         }
-        let mirror = crate::mesh::mirror::Mirror::of(&model.mesh.positions, d);
+        let mirror = settings.mirror.clone().or_else(|| crate::mesh::mirror::Mirror::of(&model.mesh.positions, d));
         Runner { spec, model, settings, state, d, rings, thresholds, out, started: std::time::Instant::now(), seconds_before, step_start: crate::profile::snapshot(), mirror, bracketing: false }
     }
 
@@ -124,14 +124,14 @@ impl<'o> Runner<'o> {
             let chol = self.settings.factor.borrow_mut().take().unwrap_or_default();
             match analyze_reusing(&p, &s.x, false, chol) {
                 Ok((st, chol)) => {
-                    let (st, mut chol, note) = kept_sector(&self.model, &self.settings, &s.x, target, st, chol);
+                    // where the scene keeps the mirror, so do the check and the predictor
+                    let kept = self.settings.kept_mirror(&s.x);
+                    let (st, mut chol, note) = kept_sector(&self.model, &self.settings, kept, &s.x, target, st, chol);
                     if let Some(note) = note {
                         self.out.log(&note);
                     }
                     let tz = 3 * self.model.tip() + 2;
                     let neutral = st.is_neutral().then_some(st.mode.as_slice());
-                    // where the scene keeps the mirror, so does the predictor
-                    let kept = self.settings.kept_mirror(&s.x);
                     let keep = |mut t: Option<Vec<f64>>| {
                         if let (Some(t), Some(m)) = (t.as_mut(), kept) {
                             m.symmetrize(t);
@@ -242,9 +242,9 @@ impl<'o> Runner<'o> {
             },
             if handed { format!(", the anchor's soft mode (lambda_min {:.1e}) handed to Newton", from.lambda) } else { String::new() },
             // run.keep_mirror: whether the state kept it
-            match &self.settings.mirror {
-                Some(_) if self.settings.kept_mirror(&c.x).is_some() => ", mirror kept".to_string(),
-                Some(m) => format!(", mirror left (asymmetry {:.1e})", m.asymmetry(&c.x)),
+            match self.settings.mirror.as_ref().map(|m| m.asymmetry(&c.x)) {
+                Some(a) if a <= super::solve::MIRROR_TOLERANCE => ", mirror kept".to_string(),
+                Some(a) => format!(", mirror left (asymmetry {a:.1e})"),
                 None => String::new(),
             },
             if c.verdict == Verdict::Failed { format!(": {} ({})", c.report.status.key(), c.report.message) } else { String::new() }
@@ -713,21 +713,29 @@ impl<'o> Runner<'o> {
     }
 }
 
-/// Where the scene keeps the mirror and `x` has it (`run.keep_mirror`):
+/// Where the scene keeps the mirror and `x` has it (`kept`, `run.keep_mirror`):
 /// a check whose lowest mode is antisymmetric with an eigenvalue between
 /// `-ANTISYMMETRIC_NEUTRAL` and `-SADDLE_TOLERANCE` (a saddle by the
 /// tolerance, but only along the lattice's weak pinning of the
 /// wrinkle's orientation) is replaced by the symmetric fields' lowest
 /// eigenpair from the same factor, the antisymmetric eigenvalue kept as
 /// `lambda_min_all`; the log says so. Else `st` as it is.
-fn kept_sector(model: &Model, settings: &Settings, x: &[f64], target: Target, st: crate::stability::Stability, chol: crate::sparse_cholesky::Cholesky) -> (crate::stability::Stability, crate::sparse_cholesky::Cholesky, Option<String>) {
+fn kept_sector(
+    model: &Model,
+    settings: &Settings,
+    kept: Option<&crate::mesh::mirror::Mirror>,
+    x: &[f64],
+    target: Target,
+    st: crate::stability::Stability,
+    chol: crate::sparse_cholesky::Cholesky,
+) -> (crate::stability::Stability, crate::sparse_cholesky::Cholesky, Option<String>) {
     use crate::stability::SADDLE_TOLERANCE;
-    let soft_antisymmetric = settings.kept_mirror(x).is_some_and(|m| !super::solve::mostly_symmetric(m, &st.mode));
+    let soft_antisymmetric = kept.is_some_and(|m| !super::solve::mostly_symmetric(m, &st.mode));
     if !(soft_antisymmetric && st.converged() && st.is_saddle(SADDLE_TOLERANCE) && st.lambda_min >= -super::solve::ANTISYMMETRIC_NEUTRAL) {
         return (st, chol, None);
     }
-    let mut p = problem(model, &settings, &target);
-    p.mirror = settings.kept_mirror(x);
+    let mut p = problem(model, settings, &target);
+    p.mirror = kept;
     let (found, chol) = crate::stability::restricted_lowest(&p, x, chol);
     match found {
         Some(mut sym) => {

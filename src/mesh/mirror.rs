@@ -45,7 +45,9 @@ impl Mirror {
 
     /// The largest per-coordinate distance between `x` and its mirror image.
     pub fn asymmetry(&self, x: &[f64]) -> f64 {
-        x.iter().zip(self.image(x)).fold(0.0, |m, (a, b)| m.max((a - b).abs()))
+        self.partner.iter().enumerate().fold(0.0, |m, (i, &j)| {
+            m.max((x[3 * i] - x[3 * j]).abs()).max((x[3 * i + 1] + x[3 * j + 1]).abs()).max((x[3 * i + 2] - x[3 * j + 2]).abs())
+        })
     }
 
     /// The symmetric part `(v + M v) / 2`.
