@@ -338,8 +338,10 @@ fn confirms_saddle(theta: f64, residual: f64, rayleigh: f64) -> bool {
 /// first for a negative eigenvalue (confirmed as in [`analyze_reusing`]:
 /// converged, a negative Rayleigh quotient, below `-SADDLE_TOLERANCE`);
 /// else for the largest inverse eigenvalue, the restricted Hessian's lowest
-/// (less the shift). None when `chol` is no such factor or Lanczos does
-/// not converge. `lambda_min_all` is left NaN.
+/// (less the shift). None when `chol` is no such factor, when Lanczos
+/// does not converge, or when it finds a negative eigenvalue beyond the
+/// tolerance that it cannot confirm (the caller then keeps the state a
+/// saddle). `lambda_min_all` is left NaN.
 pub fn restricted_lowest(p: &Problem, x: &[f64], chol: Cholesky) -> (Option<Stability>, Cholesky) {
     // an L L^T of H + shift I (definite), or an unshifted L D L^T
     let definite_shift = chol.factored_shift();
@@ -361,18 +363,35 @@ pub fn restricted_lowest(p: &Problem, x: &[f64], chol: Cholesky) -> (Option<Stab
             p.hvp(x, m, &mut hv);
             dot(m, &hv)
         };
+        // Ok(Some): a confirmed saddle of the symmetric fields; Ok(None): no
+        // negative eigenvalue beyond the tolerance; Err: a negative Ritz
+        // value beyond the tolerance that Lanczos did not confirm (not
+        // converged, or a non-negative Rayleigh quotient), whose sector's
+        // stability is then unknown, not the smallest positive eigenvalue
         let negative = if definite_shift.is_none() {
             let (theta, mode, k, residual) = lanczos(n, 60, &op, &restrict, Wanted::MostNegative);
-            // (the Rayleigh quotient, a product, only for a negative value)
-            (theta < 0.0 && confirms_saddle(theta, residual, rayleigh(&mode))).then(|| Stability { lambda_min: 1.0 / theta, lambda_min_all: f64::NAN, lambda_rotation: 0.0, shift: 0.0, steps: k, residual, mode })
+            if theta < 0.0 && 1.0 / theta < -SADDLE_TOLERANCE {
+                // (the Rayleigh quotient, a product, only for a negative value)
+                if confirms_saddle(theta, residual, rayleigh(&mode)) {
+                    Ok(Some(Stability { lambda_min: 1.0 / theta, lambda_min_all: f64::NAN, lambda_rotation: 0.0, shift: 0.0, steps: k, residual, mode }))
+                } else {
+                    Err(())
+                }
+            } else {
+                Ok(None)
+            }
         } else {
-            None
+            Ok(None)
         };
-        negative.or_else(|| {
-            let (theta, mode, k, residual) = lanczos(n, 60, &op, &restrict, Wanted::Largest);
-            (theta > 0.0 && residual <= TRUSTED_RESIDUAL)
-                .then(|| Stability { lambda_min: 1.0 / theta - shift, lambda_min_all: f64::NAN, lambda_rotation: 0.0, shift, steps: k, residual, mode })
-        })
+        match negative {
+            Err(()) => None,
+            Ok(Some(saddle)) => Some(saddle),
+            Ok(None) => {
+                let (theta, mode, k, residual) = lanczos(n, 60, &op, &restrict, Wanted::Largest);
+                (theta > 0.0 && residual <= TRUSTED_RESIDUAL)
+                    .then(|| Stability { lambda_min: 1.0 / theta - shift, lambda_min_all: f64::NAN, lambda_rotation: 0.0, shift, steps: k, residual, mode })
+            }
+        }
     };
     (found, cell.into_inner())
 }

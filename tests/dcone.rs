@@ -214,6 +214,29 @@ fn keeping_the_mirror_follows_a_branch_of_the_full_problem() {
     assert!(mirror.asymmetry(&off.x) > 0.0);
 }
 
+/// The six-fold sheet's wrinkled branch that keeps the mirror (wavenumber
+/// 4) ends near F = 6889.5 along the wrinkle's turn against the lattice
+/// (the mode antisymmetric about the x axis, nearly all of it the field
+/// `Turn::generator` gives). The run first tries the wrinkle's other
+/// orientation symmetric about the x axis (turned by 45 degrees): there it
+/// is a saddle above the branch's end, so it is not taken and the run
+/// leaves the mirror along the mode, to a wrinkle turned off the axis.
+#[test]
+fn a_kept_branch_that_ends_along_the_wrinkles_turn_tries_the_other_orientation() {
+    let scene = with_run("sixfold_r20.toml", "control = \"force\"\nstart = 2400.0\nstep = 50.0\nmax_step = 250.0\nmax_force = 7000.0\nkeep_mirror = true\n[minimize]\nmethod = \"newton-pcg\"");
+    let s = run(&scene, "turned");
+    // (a `bifurcation` or, where the bracket's trials do not show lambda_min
+    // falling to zero, a `jump`: the state left to is 0.017 sigma away)
+    let ev = s.events.iter().find(|e| e.details.contains_key("orientation_overlap") && rel(e.force, 6889.5) < 1e-3).unwrap_or_else(|| panic!("{:?}", s.events)).clone();
+    eprintln!("{:?}", ev.details);
+    assert!(detail(&ev, "orientation_overlap") > 0.9, "{:?}", ev.details);
+    assert_eq!(detail(&ev, "turned_wavenumber"), 4.0);
+    assert_eq!(ev.details["turned_taken"], serde_json::Value::Bool(false));
+    assert!(detail(&ev, "turned_energy_above") > 0.0 && detail(&ev, "turned_lambda_min") < -1e-8, "the other orientation: a saddle above: {:?}", ev.details);
+    let mirror = dcone::mesh::mirror::Mirror::of(&build_model(&scene).mesh.positions, scene.sheet.spacing).unwrap();
+    assert!(mirror.asymmetry(&s.x) > 1e-2 && s.rows.last().unwrap().lambda_min > 0.0);
+}
+
 #[test]
 fn keeping_the_mirror_of_a_sheet_without_one_is_refused() {
     let noisy = Scene::from_toml(&problem_text("sixfold_r20.toml").replace("noise = 0.0", "noise = 0.001").replace("max_force = 12000.0", "max_force = 200.0\nkeep_mirror = true")).unwrap();

@@ -43,6 +43,7 @@ use super::runner::{Anchor, Runner};
 use super::solve::{descend_along, problem, Target};
 use super::state::{Critical, Point, Resume};
 use super::trial::{self, Candidate, Verdict};
+use crate::mesh::turn::Turn;
 use crate::minimize::problem::max_step;
 use crate::minimize::Termination;
 use crate::rng::SplitMix64;
@@ -466,6 +467,7 @@ impl Runner<'_> {
             return self.accept(switched, vec![ev]);
         }
         // the branch ends: the sheet snaps to another state
+        self.turned.clear();
         let far = if on_branch { self.switch_branch(hi.clone(), target) } else { self.leave(&lo_x, lo_mode.as_deref(), target) };
         if !far.converged() {
             // a sheet pulled through the hole has no state beyond: the message says so
@@ -539,6 +541,9 @@ impl Runner<'_> {
             .with("snap_z", snap_z)
             .with("snap_iterations", far.report.iterations)
             .with("snap_distance", distance(&far.x, &lo_x));
+        for (k, v) in std::mem::take(&mut self.turned) {
+            ev = ev.with(k, v);
+        }
         ev = match self.spec.control {
             Control::Force => ev.with("z_after", far.z),
             _ => ev.with("force_after", far.force).with("z_after", far.z),
@@ -653,6 +658,9 @@ impl Runner<'_> {
     /// after how it was reached (`+mode`, `-mode`, `random`), or is `c`
     /// itself when nothing left it.
     pub(super) fn switch_branch(&mut self, c: Candidate, target: Target) -> Candidate {
+        if let Some(turned) = self.other_orientation(&c, target) {
+            return turned;
+        }
         let mut current = c.clone();
         for round in 0..MAX_ROUNDS {
             if !current.saddle() {
@@ -684,6 +692,69 @@ impl Runner<'_> {
         }
         self.out.log("  warning: no perturbation left the saddle; accepting it (status saddle)");
         c
+    }
+
+    /// A scene that keeps the mirror (`run.keep_mirror`), at the saddle `c`
+    /// where a broken-symmetry branch that kept the mirror ends along the
+    /// wrinkle's orientation mode (antisymmetric about the x axis, at least
+    /// half of it along the pattern's turn against the lattice,
+    /// [`Turn::generator`]): the wrinkle sits at the maximum of its
+    /// orientation energy, whose valley descends to the other orientation
+    /// symmetric about the x axis, the pattern of (even) wavenumber m
+    /// turned by 180/m degrees ([`crate::mesh::turn`]). That state, made symmetric and
+    /// minimized with the mirror kept, where it is converged, no saddle (the
+    /// check of every mode, with `ANTISYMMETRIC_NEUTRAL`) and below `c`'s
+    /// energy; else None (the descent along the mode follows).
+    fn other_orientation(&mut self, c: &Candidate, target: Target) -> Option<Candidate> {
+        use crate::minimize::problem::{dot, norm};
+        if self.state.symmetry_breaking.is_none() || !c.saddle() {
+            return None;
+        }
+        let m = self.settings.kept_mirror(&c.x)?.clone();
+        let mode = c.mode()?;
+        if super::solve::mostly_symmetric(&m, mode) {
+            return None;
+        }
+        // the wrinkle of wavenumber m turned by 180/m degrees is reversed:
+        // another orientation against the lattice where m is even (for odd
+        // m it is the same one, the lattice's turns by 60 degrees and its
+        // half turn relating them)
+        let m_wave = c.spectrum.wavenumber();
+        if m_wave % 2 != 0 {
+            return None;
+        }
+        let turn = Turn::of(&self.model.mesh.positions, self.d, std::f64::consts::PI / m_wave as f64)?;
+        let mut g = turn.generator(&c.x);
+        let p = problem(&self.model, &self.settings, &target);
+        p.project(&mut g);
+        let overlap = dot(&g, mode).abs() / (norm(&g) * norm(mode)).max(1e-300);
+        self.turned = vec![("orientation_overlap", overlap.into())];
+        if !(overlap >= 0.5) {
+            self.out.log(&format!("  the critical mode is antisymmetric about the x axis but not the wrinkle's turn against the lattice (overlap {overlap:.3})"));
+            return None;
+        }
+        let mut x = turn.apply(&c.x);
+        m.symmetrize(&mut x);
+        let t = self.evaluate(&x, target, "turned", None);
+        let taken = t.converged() && !t.saddle() && t.energy() < c.energy();
+        self.out.log(&format!(
+            "  the critical mode is the wrinkle's turn against the lattice (overlap {overlap:.3}): the pattern of wavenumber {m_wave} turned by 180/{m_wave} degrees, minimized with the mirror kept, {} energy {:.10e} against {:.10e} lambda_min {:.4e} ({} it){}",
+            t.report.status.key(),
+            t.energy(),
+            c.energy(),
+            t.lambda(),
+            t.report.iterations,
+            if taken { ": the branch goes on in the other orientation" } else { ": not taken, the descent along the mode follows" }
+        ));
+        self.turned.extend([
+            ("turned_wavenumber", (m_wave as u64).into()),
+            ("turned_energy", t.energy().into()),
+            ("turned_energy_above", (t.energy() - c.energy()).into()),
+            ("turned_lambda_min", t.lambda().into()),
+            ("turned_iterations", (t.report.iterations as u64).into()),
+            ("turned_taken", taken.into()),
+        ]);
+        taken.then_some(t)
     }
 
     /// A scene that keeps the mirror (`run.keep_mirror`), after leaving a

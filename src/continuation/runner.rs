@@ -61,6 +61,9 @@ pub struct Runner<'o> {
     /// Trials are a bracket's ([`Runner::locate`]): each first tries
     /// Newton-Raphson to the branch's stationary point ([`Runner::trial`]).
     bracketing: bool,
+    /// The last branch switch's try of the wrinkle's other orientation
+    /// (`run.keep_mirror`), for its event: (key, value) pairs.
+    pub(super) turned: Vec<(&'static str, serde_json::Value)>,
 }
 
 impl<'o> Runner<'o> {
@@ -81,7 +84,7 @@ impl<'o> Runner<'o> {
             }
         }
         let mirror = settings.mirror.clone().or_else(|| crate::mesh::mirror::Mirror::of(&model.mesh.positions, d));
-        Runner { spec, model, settings, state, d, rings, thresholds, out, started: std::time::Instant::now(), seconds_before, step_start: crate::profile::snapshot(), mirror, bracketing: false }
+        Runner { spec, model, settings, state, d, rings, thresholds, out, started: std::time::Instant::now(), seconds_before, step_start: crate::profile::snapshot(), mirror, bracketing: false, turned: Vec::new() }
     }
 
     /// Writes the checkpoint (and the outputs derived from it), with the time so far.

@@ -3,6 +3,7 @@
 pub mod cone;
 pub mod disk;
 pub mod mirror;
+pub mod turn;
 pub mod placement;
 pub mod ring;
 pub mod topology;
