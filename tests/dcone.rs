@@ -225,9 +225,13 @@ fn keeping_the_mirror_follows_a_branch_of_the_full_problem() {
 fn a_kept_branch_that_ends_along_the_wrinkles_turn_tries_the_other_orientation() {
     let scene = with_run("sixfold_r20.toml", "control = \"force\"\nstart = 2400.0\nstep = 50.0\nmax_step = 250.0\nmax_force = 7000.0\nkeep_mirror = true\n[minimize]\nmethod = \"newton-pcg\"");
     let s = run(&scene, "turned");
-    // (a `bifurcation` or, where the bracket's trials do not show lambda_min
-    // falling to zero, a `jump`: the state left to is 0.017 sigma away)
+    // a continuous crossing for the bracket (Candidate::falsi_lambda: the
+    // antisymmetric eigenvalue through -ANTISYMMETRIC_NEUTRAL; with the
+    // symmetric fields' lambda_min, 1.58 at the bracket's lower end, it was
+    // taken for a `jump`)
     let ev = s.events.iter().find(|e| e.details.contains_key("orientation_overlap") && rel(e.force, 6889.5) < 1e-3).unwrap_or_else(|| panic!("{:?}", s.events)).clone();
+    assert_eq!(ev.kind, "bifurcation", "{ev:?}");
+    assert_eq!(ev.details["continuous"], serde_json::Value::Bool(true));
     eprintln!("{:?}", ev.details);
     assert!(detail(&ev, "orientation_overlap") > 0.9, "{:?}", ev.details);
     assert_eq!(detail(&ev, "turned_wavenumber"), 4.0);

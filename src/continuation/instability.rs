@@ -227,7 +227,7 @@ fn advance_to(lambdas: &mut Vec<(f64, f64)>, lo_cand: &mut Option<Candidate>, h:
 }
 
 fn anchor(h: f64, c: &Candidate) -> Anchor {
-    Anchor { h, x: c.x.clone(), tangent: c.tangent.clone(), mode: c.mode().map(<[f64]>::to_vec), lambda: c.lambda() }
+    Anchor { h, x: c.x.clone(), tangent: c.tangent.clone(), mode: c.mode().map(<[f64]>::to_vec), lambda: c.lambda(), falsi: c.falsi_lambda() }
 }
 
 impl Runner<'_> {
@@ -246,10 +246,10 @@ impl Runner<'_> {
         let mut events = Vec::new();
         let mut trials = 0;
         let mut lambdas = self.branch_history();
-        lambdas.push((0.0, lo.lambda));
+        lambdas.push((0.0, lo.falsi));
         // regula falsi (ITP) on lambda_min while hi is a saddle of the
         // branch and lo stable; bisection otherwise
-        let mut falsi = Falsi::new(lo.lambda, fails[0].c.falsi_lambda(), fails[0].h - lo.h, tol);
+        let mut falsi = Falsi::new(lo.falsi, fails[0].c.falsi_lambda(), fails[0].h - lo.h, tol);
         loop {
             while fails[0].h - lo.h > tol && trials < MAX_TRIALS {
                 let on_branch = fails[0].c.verdict == Verdict::Unstable && falsi.lo > 0.0 && falsi.hi < 0.0;
@@ -319,6 +319,10 @@ impl Runner<'_> {
     /// with h < 0 its distance along the control.
     fn branch_history(&self) -> Vec<(f64, f64)> {
         let (k, rows) = (self.state.here_row, &self.state.rows);
+        if self.state.here_falsi.is_some() {
+            // (the row before holds lambda_min, not the value the bracket follows)
+            return Vec::new();
+        }
         match (self.state.before, k.checked_sub(1).map(|j| &rows[j])) {
             (Some(b), Some(r)) if r.branch == rows[k].branch => {
                 let here = self.state.here;

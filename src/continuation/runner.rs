@@ -30,6 +30,8 @@ pub struct Anchor {
     /// The lowest eigenvector there (unit norm), if known.
     pub mode: Option<Vec<f64>>,
     pub lambda: f64,
+    /// The value it gives the regula falsi of a bracket ([`Candidate::falsi_lambda`]).
+    pub falsi: f64,
 }
 
 /// The target of the current point itself, for the problem (free
@@ -120,6 +122,7 @@ impl<'o> Runner<'o> {
         self.settings.params.max_iterations = max_iterations;
         let energies = self.model.energies(&s.x, None);
         let (mut tangent, mut slope) = (None, f64::NAN);
+        let mut antisymmetric = None;
         let converged = s.report.status == Termination::Converged;
         let stability = if self.spec.stability && converged {
             let _stage = crate::profile::Timer::start(crate::profile::Phase::Check);
@@ -129,7 +132,10 @@ impl<'o> Runner<'o> {
                 Ok((st, chol)) => {
                     // where the scene keeps the mirror, so do the check and the predictor
                     let kept = self.settings.kept_mirror(&s.x);
+                    let anti = kept.filter(|m| st.converged() && !super::solve::mostly_symmetric(m, &st.mode)).map(|_| st.lambda_min);
                     let (st, mut chol, note) = kept_sector(&self.model, &self.settings, kept, &s.x, target, st, chol);
+                    // (kept_sector keeps the antisymmetric eigenvalue as lambda_min_all where it replaced it)
+                    antisymmetric = anti.map(|a| (a, st.lambda_min_all == a));
                     if let Some(note) = note {
                         self.out.log(&note);
                     }
@@ -174,7 +180,7 @@ impl<'o> Runner<'o> {
         let spectrum = self.rings.spectrum(&s.x);
         let moved = max_step(&s.x.iter().zip(start).map(|(a, b)| a - b).collect::<Vec<f64>>());
         let verdict = if converged { Verdict::Continues } else { Verdict::Failed };
-        Candidate { target, x: s.x, force: s.force, z: s.z, report: s.report, energies, stability, spectrum, branch: branch.into(), tangent, slope, moved, reach: f64::INFINITY, verdict }
+        Candidate { target, x: s.x, force: s.force, z: s.z, report: s.report, energies, stability, spectrum, branch: branch.into(), tangent, slope, moved, reach: f64::INFINITY, verdict, antisymmetric }
     }
 
     /// A trial step to `h` along the control from the current point,
@@ -314,7 +320,8 @@ impl<'o> Runner<'o> {
     /// The current point as an anchor.
     pub fn here_anchor(&self) -> Anchor {
         let lambda = self.state.rows.get(self.state.here_row).map_or(f64::NAN, |r| r.lambda_min);
-        Anchor { h: 0.0, x: self.state.x.clone(), tangent: self.state.tangent.clone(), mode: self.state.mode.clone(), lambda }
+        let falsi = self.state.here_falsi.unwrap_or(lambda);
+        Anchor { h: 0.0, x: self.state.x.clone(), tangent: self.state.tangent.clone(), mode: self.state.mode.clone(), lambda, falsi }
     }
 
     /// The target of a step of size `h` (> 0) from the current point, in the run's direction.
@@ -483,6 +490,7 @@ impl<'o> Runner<'o> {
         // an intersecting state is an error, never a row
         self.model.check_intersections(&c.x, &format!("the equilibrium at F = {} z = {} that would have been step {}", c.force, c.z, self.state.rows.len()))?;
         let row = self.row(&c);
+        let here_falsi = c.antisymmetric.map(|_| c.falsi_lambda());
         let branch_changed = c.branch != self.state.branch;
         if branch_changed {
             self.state.branch_limit = None;
@@ -509,6 +517,7 @@ impl<'o> Runner<'o> {
         self.state.here_row = step;
         self.state.tangent = c.tangent;
         self.state.slope = c.slope;
+        self.state.here_falsi = here_falsi;
         self.state.mode = c.stability.map(|s| s.mode).filter(|m| !m.is_empty());
         // a new branch has no secant yet
         (self.state.x_prev, self.state.before) = if branch_changed || step == 0 { (None, None) } else { (Some(old), Some(old_point)) };

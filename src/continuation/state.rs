@@ -46,6 +46,11 @@ pub struct RunState {
     pub mode: Option<Vec<f64>>,
     /// The row of `x` in `rows`.
     pub here_row: usize,
+    /// Where the row's `lambda_min` is not what a bracket starting at `x`
+    /// gives its regula falsi ([`super::trial::Candidate::falsi_lambda`]:
+    /// a kept mirror's antisymmetric lowest mode), that value.
+    #[serde(default)]
+    pub here_falsi: Option<f64>,
     /// The next step's size (always positive; see `direction`).
     pub h: f64,
     /// +1 while the control increases, -1 while a branch is traced back.
@@ -102,6 +107,7 @@ impl RunState {
             slope: f64::NAN,
             mode: None,
             here_row: 0,
+            here_falsi: None,
             h: step,
             direction: 1.0,
             f_scale,

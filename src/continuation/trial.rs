@@ -109,6 +109,11 @@ pub struct Candidate {
     /// The distance within which it counts as the continuation.
     pub reach: f64,
     pub verdict: Verdict,
+    /// Where the scene keeps the mirror (`run.keep_mirror`), `x` has it and
+    /// the check's lowest mode is antisymmetric about the x axis: that
+    /// eigenvalue, and whether the symmetric fields' lowest replaced it as
+    /// `lambda_min` (above `-ANTISYMMETRIC_NEUTRAL`).
+    pub antisymmetric: Option<(f64, bool)>,
 }
 
 impl Candidate {
@@ -128,8 +133,28 @@ impl Candidate {
     /// its neighbours had 1e-10 and -9e-8; the regula falsi then crawled at
     /// 2 % of the bracket a trial (2 minutes each) while the Illinois rule
     /// then in use halved the bad value.
+    ///
+    /// Where the mirror is kept and the lowest mode is antisymmetric
+    /// (`antisymmetric`), the kept branch ends where that eigenvalue passes
+    /// `-ANTISYMMETRIC_NEUTRAL` or the symmetric fields' passes zero: the
+    /// value is the lesser of the two, the first shifted by the threshold,
+    /// so that it changes sign where the branch ends and stays continuous
+    /// across the threshold (where `lambda_min` jumps from the symmetric
+    /// fields' lowest to the antisymmetric eigenvalue: on the six-fold sheet
+    /// from 1.58 to -5.8e-5, which the bracket took for a `jump`).
     pub fn falsi_lambda(&self) -> f64 {
-        self.stability.as_ref().filter(|s| s.converged()).map_or(f64::NAN, |s| s.lambda_min)
+        let lambda = self.stability.as_ref().filter(|s| s.converged()).map_or(f64::NAN, |s| s.lambda_min);
+        match self.antisymmetric {
+            Some((a, replaced)) => {
+                let shifted = a + super::solve::ANTISYMMETRIC_NEUTRAL;
+                if replaced {
+                    lambda.min(shifted)
+                } else {
+                    shifted
+                }
+            }
+            None => lambda,
+        }
     }
     pub fn mode(&self) -> Option<&[f64]> {
         self.stability.as_ref().map(|s| s.mode.as_slice()).filter(|m| !m.is_empty())
