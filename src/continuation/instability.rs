@@ -319,10 +319,6 @@ impl Runner<'_> {
     /// with h < 0 its distance along the control.
     fn branch_history(&self) -> Vec<(f64, f64)> {
         let (k, rows) = (self.state.here_row, &self.state.rows);
-        if self.state.here_falsi.is_some() {
-            // (the row before holds lambda_min, not the value the bracket follows)
-            return Vec::new();
-        }
         match (self.state.before, k.checked_sub(1).map(|j| &rows[j])) {
             (Some(b), Some(r)) if r.branch == rows[k].branch => {
                 let here = self.state.here;
@@ -331,7 +327,8 @@ impl Runner<'_> {
                     Control::Displacement => (here.z - b.z).abs(),
                     Control::Arclength => (here.z - b.z).hypot((here.force - b.force) / self.state.f_scale.unwrap_or(1.0)),
                 };
-                vec![(-dist, r.lambda_min)]
+                // (where the mirror is kept, the value the bracket follows)
+                vec![(-dist, self.state.before_falsi.unwrap_or(r.lambda_min))]
             }
             _ => Vec::new(),
         }
@@ -646,6 +643,10 @@ impl Runner<'_> {
         s.x = r.x;
         s.here = r.here;
         s.here_row = r.row;
+        // (the snapped state's value for a bracket is its lambda_min: the
+        // d-cone leaves the mirror)
+        s.here_falsi = None;
+        s.before_falsi = None;
         s.tangent = r.tangent;
         s.slope = r.slope;
         s.mode = r.mode;
@@ -727,8 +728,14 @@ impl Runner<'_> {
         if m_wave % 2 != 0 {
             return None;
         }
-        let turn = Turn::of(&self.model.mesh.positions, self.d, std::f64::consts::PI / m_wave as f64)?;
-        let mut g = turn.generator(&c.x);
+        let Some(turn) = Turn::of(&self.model.mesh.positions, self.d, std::f64::consts::PI / m_wave as f64) else {
+            self.out.log("  the sheet is no triangular lattice with a row along x: its wrinkle's other orientation is not tried");
+            return None;
+        };
+        // the turn's field, antisymmetric about the x axis (its lattice
+        // differences are so only to their error)
+        let g0 = turn.generator(&c.x);
+        let mut g: Vec<f64> = g0.iter().zip(m.symmetric_part(&g0)).map(|(a, s)| a - s).collect();
         let p = problem(&self.model, &self.settings, &target);
         p.project(&mut g);
         let overlap = dot(&g, mode).abs() / (norm(&g) * norm(mode)).max(1e-300);
@@ -740,7 +747,7 @@ impl Runner<'_> {
         let mut x = turn.apply(&c.x);
         m.symmetrize(&mut x);
         let t = self.evaluate(&x, target, "turned", None);
-        let taken = t.converged() && !t.saddle() && t.energy() < c.energy();
+        let taken = t.converged() && t.stability.as_ref().is_some_and(|s| s.converged()) && !t.saddle() && t.energy() < c.energy();
         self.out.log(&format!(
             "  the critical mode is the wrinkle's turn against the lattice (overlap {overlap:.3}): the pattern of wavenumber {m_wave} turned by 180/{m_wave} degrees, minimized with the mirror kept, {} energy {:.10e} against {:.10e} lambda_min {:.4e} ({} it){}",
             t.report.status.key(),

@@ -517,6 +517,7 @@ impl<'o> Runner<'o> {
         self.state.here_row = step;
         self.state.tangent = c.tangent;
         self.state.slope = c.slope;
+        self.state.before_falsi = if branch_changed { None } else { self.state.here_falsi };
         self.state.here_falsi = here_falsi;
         self.state.mode = c.stability.map(|s| s.mode).filter(|m| !m.is_empty());
         // a new branch has no secant yet

@@ -51,6 +51,9 @@ pub struct RunState {
     /// a kept mirror's antisymmetric lowest mode), that value.
     #[serde(default)]
     pub here_falsi: Option<f64>,
+    /// The same for the state before `x` on its branch (`before`).
+    #[serde(default)]
+    pub before_falsi: Option<f64>,
     /// The next step's size (always positive; see `direction`).
     pub h: f64,
     /// +1 while the control increases, -1 while a branch is traced back.
@@ -108,6 +111,7 @@ impl RunState {
             mode: None,
             here_row: 0,
             here_falsi: None,
+            before_falsi: None,
             h: step,
             direction: 1.0,
             f_scale,
