@@ -46,6 +46,10 @@ pub struct Cholesky {
     /// second-order check: fingerprints of the state and of the free
     /// coordinates); cleared by every factorization.
     pub tag: Option<(u64, u64)>,
+    /// The last second-order check that factorized into this found its
+    /// Hessian indefinite, a saddle confirmed from its `L D L^T`
+    /// ([`crate::stability::analyze_reusing`]): the next tries `L D L^T` first.
+    pub check_indefinite: bool,
 }
 
 /// Fingerprints of a state's bits and of a free-coordinate mask (to

@@ -215,9 +215,15 @@ pub fn analyze_reusing(p: &Problem, x: &[f64], all: bool, chol: Cholesky) -> Res
         let c = dot(v, &r);
         v.iter_mut().zip(&r).for_each(|(vi, ri)| *vi -= c * ri);
     };
+    // where the last check here was a saddle (a branch that keeps the mirror
+    // with its orientation mode below zero, the trials past a branch's end),
+    // the L L^T would fail, most often at the last supernode: L D L^T first
+    let ldlt_first = std::mem::take(&mut chol.check_indefinite);
     p.count_factorization();
-    if !chol.factor(&mut h, 0.0, x) {
-        p.count_factorization();
+    if ldlt_first || !chol.factor(&mut h, 0.0, x) {
+        if !ldlt_first {
+            p.count_factorization();
+        }
         if chol.factor_ldlt(&mut h, 0.0, x) && solves_accurately(&h, &mut chol) {
             // the indefinite inverse: the negative eigenvalue nearest zero,
             // trusted when converged, confirmed by its Rayleigh quotient and
@@ -243,7 +249,17 @@ pub fn analyze_reusing(p: &Problem, x: &[f64], all: bool, chol: Cholesky) -> Res
             chol = cell.into_inner();
             if let Some(stability) = found {
                 chol.tag = Some(crate::sparse_cholesky::fingerprint(x, &p.free));
+                chol.check_indefinite = true;
                 return Ok((stability, chol));
+            }
+        }
+        // no saddle after all: the unshifted L L^T that the order without
+        // the hint tries first (the same result, one factorization more)
+        if ldlt_first {
+            p.count_factorization();
+            if chol.factor(&mut h, 0.0, x) {
+                drop(h);
+                return Ok(definite(p, x, n, steps, chol, 0.0, all, lambda_rotation, &r, &proj_free, &proj_rot));
             }
         }
         // not a saddle beyond the tolerance, but singular to round-off (a
