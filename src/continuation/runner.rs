@@ -132,10 +132,8 @@ impl<'o> Runner<'o> {
                 Ok((st, chol)) => {
                     // where the scene keeps the mirror, so do the check and the predictor
                     let kept = self.settings.kept_mirror(&s.x);
-                    let anti = kept.filter(|m| st.converged() && !super::solve::mostly_symmetric(m, &st.mode)).map(|_| st.lambda_min);
-                    let (st, mut chol, note) = kept_sector(&self.model, &self.settings, kept, &s.x, target, st, chol);
-                    // (kept_sector keeps the antisymmetric eigenvalue as lambda_min_all where it replaced it)
-                    antisymmetric = anti.map(|a| (a, st.lambda_min_all == a));
+                    let (st, mut chol, note, anti) = kept_sector(&self.model, &self.settings, kept, &s.x, target, st, chol);
+                    antisymmetric = anti;
                     if let Some(note) = note {
                         self.out.log(&note);
                     }
@@ -732,7 +730,11 @@ impl<'o> Runner<'o> {
 /// tolerance, but only along the lattice's weak pinning of the
 /// wrinkle's orientation) is replaced by the symmetric fields' lowest
 /// eigenpair from the same factor, the antisymmetric eigenvalue kept as
-/// `lambda_min_all`; the log says so. Else `st` as it is.
+/// `lambda_min_all`; the log says so. Else `st` as it is. Also
+/// [`Candidate::antisymmetric`]: where `x` keeps the mirror and the
+/// converged check's lowest mode is antisymmetric, that eigenvalue and
+/// whether it was replaced.
+#[allow(clippy::type_complexity)]
 fn kept_sector(
     model: &Model,
     settings: &Settings,
@@ -741,11 +743,11 @@ fn kept_sector(
     target: Target,
     st: crate::stability::Stability,
     chol: crate::sparse_cholesky::Cholesky,
-) -> (crate::stability::Stability, crate::sparse_cholesky::Cholesky, Option<String>) {
+) -> (crate::stability::Stability, crate::sparse_cholesky::Cholesky, Option<String>, Option<(f64, bool)>) {
     use crate::stability::SADDLE_TOLERANCE;
-    let soft_antisymmetric = kept.is_some_and(|m| !super::solve::mostly_symmetric(m, &st.mode));
-    if !(soft_antisymmetric && st.converged() && st.is_saddle(SADDLE_TOLERANCE) && st.lambda_min >= -super::solve::ANTISYMMETRIC_NEUTRAL) {
-        return (st, chol, None);
+    let antisymmetric = (kept.is_some_and(|m| !super::solve::mostly_symmetric(m, &st.mode)) && st.converged()).then_some(st.lambda_min);
+    if !(antisymmetric.is_some() && st.is_saddle(SADDLE_TOLERANCE) && st.lambda_min >= -super::solve::ANTISYMMETRIC_NEUTRAL) {
+        return (st, chol, None, antisymmetric.map(|a| (a, false)));
     }
     let mut p = problem(model, settings, &target);
     p.mirror = kept;
@@ -761,11 +763,11 @@ fn kept_sector(
             );
             sym.lambda_min_all = st.lambda_min;
             sym.lambda_rotation = st.lambda_rotation;
-            (sym, chol, Some(note))
+            (sym, chol, Some(note), antisymmetric.map(|a| (a, true)))
         }
         None => {
             let note = format!("  the lowest mode is antisymmetric (lambda {:.4e}); the symmetric fields' Lanczos did not converge: the state stays a saddle", st.lambda_min);
-            (st, chol, Some(note))
+            (st, chol, Some(note), antisymmetric.map(|a| (a, false)))
         }
     }
 }

@@ -48,15 +48,17 @@ impl Turn {
             let b = y / h;
             (x / d - 0.5 * b, b)
         };
-        let mut index: HashMap<(i64, i64), usize> = HashMap::new();
-        for (n, c) in x0.chunks_exact(3).enumerate() {
+        // each vertex's site (i, j)
+        let mut sites: Vec<(i64, i64)> = Vec::with_capacity(x0.len() / 3);
+        for c in x0.chunks_exact(3) {
             let (a, b) = coords(c[0], c[1]);
             let (i, j) = (a.round(), b.round());
             if (a - i).abs() > 1e-6 || (b - j).abs() > 1e-6 {
                 return None;
             }
-            index.insert((i as i64, j as i64), n);
+            sites.push((i as i64, j as i64));
         }
+        let index: HashMap<(i64, i64), usize> = sites.iter().enumerate().map(|(n, &k)| (k, n)).collect();
         // the two triangles of the cell (i, j): up (i,j) (i+1,j) (i,j+1),
         // down (i+1,j) (i+1,j+1) (i,j+1); barycentric weights of the point
         // at fractional offsets (fa, fb) from the cell's corner (i, j)
@@ -68,14 +70,7 @@ impl Turn {
                 Some([(corner(1, 0)?, 1.0 - fb), (corner(1, 1)?, fa + fb - 1.0), (corner(0, 1)?, 1.0 - fa)])
             }
         };
-        let neighbours = x0
-            .chunks_exact(3)
-            .map(|c| {
-                let (a, b) = coords(c[0], c[1]);
-                let (i, j) = (a.round() as i64, b.round() as i64);
-                [(i - 1, j), (i + 1, j), (i, j - 1), (i, j + 1)].map(|k| index.get(&k).copied())
-            })
-            .collect();
+        let neighbours = sites.iter().map(|&(i, j)| [(i - 1, j), (i + 1, j), (i, j - 1), (i, j + 1)].map(|k| index.get(&k).copied())).collect();
         let mut stencil = Vec::with_capacity(x0.len() / 3);
         for c in x0.chunks_exact(3) {
             // R^-1 X
