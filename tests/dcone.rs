@@ -116,6 +116,50 @@ fn slide_tolerance_coarsens_only_the_brackets_past_the_dcone() {
 }
 
 #[test]
+fn bifurcation_tolerance_coarsens_the_brackets_between_the_symmetry_breaking_and_the_dcone() {
+    let force = "control = \"force\"\nstart = 100.0\nstep = 500.0\nmax_step = 4000.0\nmax_force = 110000.0\ntrace_back = false";
+    let disp = "control = \"displacement\"\nstart = 0.2\nstep = 0.1\nmax_step = 0.4\nmax_z = 2.0\ntrace_back = false";
+    let tol = 0.05;
+    let coarse = |base: &str| format!("{base}\nbifurcation_tolerance = {tol}");
+    let fine = run(&with_run("quickstart.toml", force), "bif_fine");
+    let runs = [("force", run(&with_run("quickstart.toml", &coarse(force)), "bif_coarse")), ("displacement", run(&with_run("quickstart.toml", &coarse(disp)), "bif_coarse_disp"))];
+    let width = |e: &dcone::continuation::events::Event, lo: &str, hi: &str| detail(e, hi) - detail(e, lo);
+    let fine_bif = events(&fine, "bifurcation")[0].clone();
+    let fine_dc = events(&fine, "dcone")[0].clone();
+    for (control, s) in &runs {
+        // the symmetry breaking keeps fc_tolerance
+        let (a, b) = (fine.symmetry_breaking.as_ref().unwrap(), s.symmetry_breaking.as_ref().expect("a symmetry breaking"));
+        assert!(rel(b.force, a.force) < 1e-3 && b.force_hi - b.force_lo <= 0.25e-3 * b.force * (1.0 + 1e-9), "{control}: {b:?}");
+        // the wrinkled branch's bifurcation (wavenumber 3, F = 12,474) is
+        // bracketed to the coarse tolerance, and found within it
+        let bif = events(s, "bifurcation");
+        assert_eq!(bif.len(), 1, "{control}: {:?}", s.events);
+        let bif = bif[0];
+        let (w, scale, fw) = match *control {
+            "force" => (width(bif, "force_lo", "force_hi"), bif.force, width(&fine_bif, "force_lo", "force_hi")),
+            _ => (width(bif, "z_lo", "z_hi"), bif.z, 0.0),
+        };
+        eprintln!("{control}: bifurcation at F = {} ({} trials, width {w:e}), fine F = {} ({} trials); d-cone F_c = {} ({} trials) against {}", bif.force, detail(bif, "bisections"), fine_bif.force, detail(&fine_bif, "bisections"), s.dcone.as_ref().unwrap().force, detail(events(s, "dcone")[0], "bisections"), fine_dc.force);
+        assert_eq!(detail(bif, "bracket_tolerance"), tol);
+        assert!(w <= 0.25 * tol * scale * (1.0 + 1e-9) && w > fw, "{control}: {:?}", bif.details);
+        assert!(rel(bif.force, fine_bif.force) < tol, "{control}: {} vs {}", bif.force, fine_bif.force);
+        // the d-cone's bracket is closed again to fc_tolerance: F_c as the fine run's
+        let dc = s.dcone.as_ref().expect("a d-cone");
+        let ev = events(s, "dcone")[0];
+        assert_eq!(detail(ev, "bracket_tolerance"), 1e-3);
+        match *control {
+            "force" => assert!(dc.force_hi - dc.force_lo <= 0.25e-3 * dc.force * (1.0 + 1e-9), "{dc:?}"),
+            _ => assert!(dc.z_hi - dc.z_lo <= 0.25e-3 * dc.z * (1.0 + 1e-9), "{dc:?}"),
+        }
+        assert!(rel(dc.force, fine_dc.force) < 1e-3, "{control}: F_c {} vs {}", dc.force, fine_dc.force);
+        assert!(detail(ev, "bend_after") > detail(ev, "stretch_after"));
+        // its last stretched state is a row, and the snapped state the next
+        let k = ev.step;
+        assert!(s.rows[k - 1].stretch > s.rows[k - 1].bend && s.rows[k].branch == "dcone", "{:?}", &s.rows[k - 1..=k]);
+    }
+}
+
+#[test]
 fn the_dcone_branch_is_traced_back_to_its_end_and_its_maxwell_point() {
     let text = problem_text("hysteresis.toml").replace("max_z = 2.6", "max_z = 2.0");
     let scene = Scene::from_toml(&text).unwrap();

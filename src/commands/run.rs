@@ -47,14 +47,16 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
         let mut s = read_checkpoint(&ck)?;
         if s.scene != scene {
             let changed = scene_changes(&s.scene, &scene);
-            // a finished run may be extended: a larger run.max_force or run.max_z, nothing else
+            // a finished run may be extended: a larger run.max_force or run.max_z;
+            // and the tolerances of the brackets still to come may change
             let grows = |old: Option<f64>, new: Option<f64>| old == new || matches!((old, new), (Some(o), Some(n)) if n > o);
-            let only_ends = changed.iter().all(|c| c.starts_with("run.max_force:") || c.starts_with("run.max_z:"))
+            let resumable = ["run.max_force:", "run.max_z:", "run.bifurcation_tolerance:", "run.slide_tolerance:"];
+            let only_ends = changed.iter().all(|c| resumable.iter().any(|k| c.starts_with(k)))
                 && grows(s.scene.run.max_force, scene.run.max_force)
                 && grows(s.scene.run.max_z, scene.run.max_z);
             if !only_ends {
                 anyhow::bail!(
-                    "--resume: {} is not the scene of the run in {}: changed since: {}; only a larger run.max_force or run.max_z may extend a run; restore the rest or start a new run with another --out",
+                    "--resume: {} is not the scene of the run in {}: changed since: {}; only a larger run.max_force or run.max_z (extending a run), run.bifurcation_tolerance and run.slide_tolerance may change; restore the rest or start a new run with another --out",
                     a.scene.display(),
                     dir.display(),
                     changed.join("; ")

@@ -64,6 +64,26 @@ pub enum Located {
     End(Option<Candidate>, Candidate, Search),
 }
 
+/// What [`Runner::bracketed`] makes of a located end.
+struct Bracketed {
+    crit: Critical,
+    critical_mode: Option<Vec<f64>>,
+    /// `hi` is a saddle of the branch (else it found no state of the branch).
+    on_branch: bool,
+    continuous: bool,
+    /// Where lambda_min is zero: (event key, the control's name, value).
+    lambda_zero: Option<(&'static str, &'static str, f64)>,
+    z_hi: f64,
+}
+
+/// What closing a d-cone's coarse bracket again gave.
+enum Reclosed {
+    /// The bracket closed to fc_tolerance: the end again.
+    Closed(Bracketed),
+    /// The run has moved on (the branch went on, or the run finished).
+    Done,
+}
+
 /// How an end was located: trials taken, and lambda_min along the branch
 /// (h from the current point, lambda; NaN where the check's Lanczos did not
 /// converge, see [`Candidate::falsi_lambda`]), the last entry at the
@@ -72,6 +92,8 @@ pub struct Search {
     pub trials: usize,
     pub lambdas: Vec<(f64, f64)>,
     pub h_hi: f64,
+    /// The relative tolerance it was closed to.
+    pub tolerance: f64,
     /// The branch's tangent where the failed step started: a step away from
     /// the end, where it is not yet dominated by the softening mode (at lo,
     /// near a bifurcation of an asymmetric branch, `(b . v) / lambda_min`
@@ -234,8 +256,8 @@ impl Runner<'_> {
     /// Brackets the end of the branch between the current point and the
     /// failed trial `bad` at `h_bad` (see the module docs); a `bad` found
     /// elsewhere has been tried as a kink of the branch (`Runner::bridges`).
-    pub(super) fn locate(&mut self, h_bad: f64, bad: Candidate) -> Located {
-        let tol = 0.25 * self.located_tolerance() * self.control_scale();
+    pub(super) fn locate(&mut self, h_bad: f64, bad: Candidate, tolerance: f64) -> Located {
+        let tol = 0.25 * tolerance * self.control_scale();
         let mut lo = self.here_anchor();
         let mut lo_cand: Option<Candidate> = None;
         let mut found: Vec<(f64, Candidate)> = Vec::new();
@@ -312,7 +334,7 @@ impl Runner<'_> {
         }
         self.state.events.extend(events);
         let hi = fails.remove(0);
-        Located::End(lo_cand, hi.c, Search { trials, lambdas, h_hi: hi.h, tangent: self.state.tangent.clone() })
+        Located::End(lo_cand, hi.c, Search { trials, lambdas, h_hi: hi.h, tolerance, tangent: self.state.tangent.clone() })
     }
 
     /// The row before the current point on its branch, as (h, lambda_min)
@@ -356,21 +378,15 @@ impl Runner<'_> {
             .with("snapshot", format!("snapshots/{stem}.snapshot.json"))
     }
 
-    /// The located end of the branch: classified, reported, and left (see the module docs).
-    pub(super) fn end_of_branch(&mut self, lo: Option<Candidate>, hi: Candidate, search: Search) -> crate::error::Result<()> {
-        if let Some(lo) = lo {
-            // the last state of the branch is a row of the curve
-            self.accept(lo, Vec::new())?;
-            if self.state.finished.is_some() {
-                return Ok(());
-            }
-        }
+    /// What a located end is, from the current point (the bracket's last
+    /// state, its row accepted) and the first trial beyond (`hi`): the
+    /// critical point, classified by its mode against the branch's tangent,
+    /// and where lambda_min is zero; logged.
+    fn bracketed(&mut self, hi: &Candidate, search: &Search) -> Bracketed {
         let lo_row = self.state.rows[self.state.here_row].clone();
-        let lo_x = self.state.x.clone();
-        let lo_mode = self.state.mode.clone();
         let free = problem(&self.model, &self.settings, &hi.target).free;
         let on_branch = hi.verdict == Verdict::Unstable;
-        let critical_mode: Option<Vec<f64>> = if on_branch { hi.mode().map(<[f64]>::to_vec) } else { lo_mode.clone() };
+        let critical_mode: Option<Vec<f64>> = if on_branch { hi.mode().map(<[f64]>::to_vec) } else { self.state.mode.clone() };
         let overlap = match (&critical_mode, search.tangent.as_ref().or(self.state.tangent.as_ref())) {
             (Some(m), Some(t)) => trial::overlap(m, t, &free),
             _ => f64::NAN,
@@ -396,7 +412,7 @@ impl Runner<'_> {
             Control::Displacement => (lo_row.force, 0.5 * (lo_row.z + z_hi)),
             Control::Arclength => (lo_row.force, lo_row.z),
         };
-        let mut crit = Critical {
+        let crit = Critical {
             kind: String::new(),
             force,
             z,
@@ -423,7 +439,6 @@ impl Runner<'_> {
                 Control::Arclength => None,
             })
             .filter(|&(_, _, v)| v.is_finite());
-        let step = self.state.rows.len();
         self.out.log(&format!(
             "  the branch {} ends between F = {} z = {} (lambda_min {:.4e}) and F = {f_hi} z = {z_hi} ({}, lambda_min {:.4e}): {mechanism} (overlap {overlap:.3}), wavenumber {wavenumber}, {} trials{}",
             self.state.branch,
@@ -435,6 +450,57 @@ impl Runner<'_> {
             search.trials,
             lambda_zero.map_or(String::new(), |(_, name, v)| format!("; lambda_min = 0 at {name} = {v}"))
         ));
+        Bracketed { crit, critical_mode, on_branch, continuous, lambda_zero, z_hi }
+    }
+
+    /// The d-cone found at the end of a bracket coarser than fc_tolerance
+    /// (`run.bifurcation_tolerance`): the bracket is closed again to
+    /// fc_tolerance, from the current point (its last state before the
+    /// snap) to `hi`. The snapped state stays: an equilibrium of the d-cone
+    /// branch at the coarse bracket's far end. Where the branch turns out to
+    /// go on through `hi` from a nearer state (the coarse bracket's `hi` only
+    /// said its step was long), it is followed and the snapped state dropped:
+    /// a run never leaves a branch because a step was large.
+    fn reclose(&mut self, hi: &Candidate, search: &Search) -> crate::error::Result<Reclosed> {
+        let h_lo = search.lambdas.last().map_or(0.0, |p| p.0);
+        let h = search.h_hi - h_lo;
+        let fine = self.spec.fc_tolerance;
+        self.out.log(&format!("  the end is the d-cone: its bracket ({:.3e} of the control, to {:e}) closed again to fc_tolerance = {fine:e}", h, search.tolerance));
+        match self.locate(h, hi.clone(), fine) {
+            Located::Continues(c, events) => {
+                self.out.log(&format!("  the branch {} goes on through F = {} z = {}: no end there; the state it snapped to is dropped", self.state.branch, c.force, c.z));
+                self.state.events.extend(events);
+                self.state.h = (0.5 * h).max(self.spec.min_step());
+                self.continued(h, c)?;
+                Ok(Reclosed::Done)
+            }
+            Located::End(lo, hi, s) => {
+                if let Some(lo) = lo {
+                    self.accept(lo, Vec::new())?;
+                    if self.state.finished.is_some() {
+                        return Ok(Reclosed::Done);
+                    }
+                }
+                let mut b = self.bracketed(&hi, &s);
+                b.crit.bisections += search.trials;
+                Ok(Reclosed::Closed(b))
+            }
+        }
+    }
+
+    /// The located end of the branch: classified, reported, and left (see the module docs).
+    pub(super) fn end_of_branch(&mut self, lo: Option<Candidate>, hi: Candidate, search: Search) -> crate::error::Result<()> {
+        if let Some(lo) = lo {
+            // the last state of the branch is a row of the curve
+            self.accept(lo, Vec::new())?;
+            if self.state.finished.is_some() {
+                return Ok(());
+            }
+        }
+        let Bracketed { mut crit, mut critical_mode, on_branch, mut continuous, mut lambda_zero, z_hi } = self.bracketed(&hi, &search);
+        let mut lo_row = self.state.rows[self.state.here_row].clone();
+        let mut lo_x = self.state.x.clone();
+        let lo_mode = self.state.mode.clone();
         // where the sheet snaps to: displacement control stands in for the hyperplane of arclength
         let target = match hi.target {
             Target::Arclength { .. } => Target::Displacement(z_hi),
@@ -451,7 +517,7 @@ impl Runner<'_> {
             if let Some(m) = &critical_mode {
                 self.out.mode(&self.model, &lo_x, m, &crit, "symmetry_breaking")?;
             }
-            let ev = event_of(&crit, step)
+            let ev = event_of(&crit, self.state.rows.len())
                 .with("asymmetry_before", asym_before)
                 .with("asymmetry_after", switched.spectrum.asymmetry())
                 .with("wavenumber_after", switched.spectrum.wavenumber())
@@ -488,13 +554,26 @@ impl Runner<'_> {
         let dcone = !tracing_back && self.state.dcone.is_none() && !folded(lo_row.stretch, lo_row.bend) && folded(far.energies.stretch, far.energies.bend);
         // tracing the d-cone branch back: it ends where the sheet unfolds
         let unfolds = tracing_back && !folded(far.energies.stretch, far.energies.bend);
+        let mut tolerance = search.tolerance;
+        if dcone && tolerance > self.spec.fc_tolerance {
+            match self.reclose(&hi, &search)? {
+                Reclosed::Closed(b) => {
+                    (crit, critical_mode, continuous, lambda_zero) = (b.crit, b.critical_mode, b.continuous, b.lambda_zero);
+                    lo_row = self.state.rows[self.state.here_row].clone();
+                    lo_x = self.state.x.clone();
+                    tolerance = self.spec.fc_tolerance;
+                }
+                Reclosed::Done => return Ok(()),
+            }
+        }
+        let step = self.state.rows.len();
         crit.kind = if dcone {
             "dcone"
         } else if unfolds {
             "dcone_end"
         } else if !continuous {
             "jump"
-        } else if mechanism == "fold" {
+        } else if crit.mechanism == "fold" {
             "limit_point"
         } else {
             "bifurcation"
@@ -531,6 +610,7 @@ impl Runner<'_> {
         }
         let mut ev = ev
             .with("continuous", continuous)
+            .with("bracket_tolerance", tolerance)
             .with("stretch_before", lo_row.stretch)
             .with("bend_before", lo_row.bend)
             .with("stretch_after", far.energies.stretch)
@@ -1015,7 +1095,7 @@ mod tests {
     }
 
     fn search(lambdas: &[(f64, f64)], h_hi: f64) -> Search {
-        Search { trials: 0, lambdas: lambdas.to_vec(), h_hi, tangent: None }
+        Search { trials: 0, lambdas: lambdas.to_vec(), h_hi, tolerance: 1e-3, tangent: None }
     }
 
     #[test]

@@ -443,6 +443,17 @@ impl<'o> Runner<'o> {
         }
     }
 
+    /// The relative tolerance a branch's end is bracketed to: as
+    /// `located_tolerance`, but `bifurcation_tolerance` between the symmetry
+    /// breaking and the d-cone (the d-cone's own bracket is then closed again
+    /// to fc_tolerance, `Runner::reclose`).
+    pub(super) fn end_tolerance(&self) -> f64 {
+        match self.spec.bifurcation_tolerance {
+            Some(t) if self.state.symmetry_breaking.is_some() && self.state.dcone.is_none() && self.state.trace_back.is_none() => t,
+            _ => self.located_tolerance(),
+        }
+    }
+
     /// The size of `h` in the units of the tolerance of located points: F,
     /// z, or the distance in (z, F / force_scale).
     pub(super) fn control_scale(&self) -> f64 {
@@ -681,7 +692,8 @@ impl<'o> Runner<'o> {
                     }
                     self.out.log(&format!("step {h:.4e} from F = {} z = {}: {}; locating where the branch ends", self.state.here.force, self.state.here.z, c.verdict.key()));
                     self.bracketing = true;
-                    let located = crate::profile::timed(crate::profile::Phase::Bracketing, || self.locate(h, c));
+                    let tolerance = self.end_tolerance();
+                    let located = crate::profile::timed(crate::profile::Phase::Bracketing, || self.locate(h, c, tolerance));
                     self.bracketing = false;
                     match located {
                         super::instability::Located::Continues(c, events) => {
@@ -703,7 +715,7 @@ impl<'o> Runner<'o> {
 
     /// Accepts a step that followed the branch; under displacement and
     /// arclength control, first locates a limit point of F(z) inside it.
-    fn continued(&mut self, h: f64, c: Candidate) -> crate::error::Result<()> {
+    pub(super) fn continued(&mut self, h: f64, c: Candidate) -> crate::error::Result<()> {
         if self.spec.control != Control::Force {
             let (s0, s1) = (self.state.slope, c.slope);
             if s0.is_finite() && s1.is_finite() && s0 * s1 < 0.0 {

@@ -128,6 +128,13 @@ pub struct RunSpec {
     /// the limit points of F(z)); default fc_tolerance. A coarser one brackets each of the many
     /// slides past the d-cone in fewer trials.
     pub slide_tolerance: Option<f64>,
+    /// Relative tolerance of the ends of branches between the symmetry
+    /// breaking and the d-cone (the wrinkled branch's bifurcations and jumps;
+    /// the limit points of F(z) keep fc_tolerance); default fc_tolerance. The
+    /// end that turns out to be the d-cone has its bracket closed again to
+    /// fc_tolerance from its last state before the snap. A coarser one
+    /// brackets each end of the paper sheet's cascade of wrinkles in fewer trials.
+    pub bifurcation_tolerance: Option<f64>,
     /// Past an instability, the largest per-vertex push (sigma) along the
     /// critical mode (or a seeded random field) that leaves the unstable branch.
     pub perturbation: f64,
@@ -178,6 +185,7 @@ impl Default for RunSpec {
             stability: true,
             fc_tolerance: 1e-3,
             slide_tolerance: None,
+            bifurcation_tolerance: None,
             perturbation: 1e-2,
             seed: 1,
             keep_mirror: false,

@@ -10,7 +10,7 @@ fn positive(field: &str, v: f64) -> Result<()> {
     }
 }
 
-/// A relative tolerance of located points (`run.fc_tolerance`, `run.slide_tolerance`).
+/// A relative tolerance of located points (`run.fc_tolerance`, `run.slide_tolerance`, `run.bifurcation_tolerance`).
 fn tolerance(field: &str, v: f64) -> Result<()> {
     if v.is_finite() && v > 0.0 && v < 0.5 {
         Ok(())
@@ -58,6 +58,9 @@ impl RunSpec {
         tolerance("run.fc_tolerance", self.fc_tolerance)?;
         if let Some(t) = self.slide_tolerance {
             tolerance("run.slide_tolerance", t)?;
+        }
+        if let Some(t) = self.bifurcation_tolerance {
+            tolerance("run.bifurcation_tolerance", t)?;
         }
         positive("run.perturbation", self.perturbation)?;
         if let Some(f) = self.force_scale {
