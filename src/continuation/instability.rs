@@ -466,7 +466,11 @@ impl Runner<'_> {
         let h = search.h_hi - h_lo;
         let fine = self.spec.fc_tolerance;
         self.out.log(&format!("  the end is the d-cone: its bracket ({:.3e} of the control, to {:e}) closed again to fc_tolerance = {fine:e}", h, search.tolerance));
-        match self.locate(h, hi.clone(), fine) {
+        // (its trials converge Newton-Raphson from the prediction first, as any bracket's)
+        self.bracketing = true;
+        let located = self.locate(h, hi.clone(), fine);
+        self.bracketing = false;
+        match located {
             Located::Continues(c, events) => {
                 self.out.log(&format!("  the branch {} goes on through F = {} z = {}: no end there; the state it snapped to is dropped", self.state.branch, c.force, c.z));
                 self.state.events.extend(events);

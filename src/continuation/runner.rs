@@ -62,7 +62,7 @@ pub struct Runner<'o> {
     pub(super) mirror: Option<crate::mesh::mirror::Mirror>,
     /// Trials are a bracket's ([`Runner::locate`]): each first tries
     /// Newton-Raphson to the branch's stationary point ([`Runner::trial`]).
-    bracketing: bool,
+    pub(super) bracketing: bool,
     /// The last branch switch's try of the wrinkle's other orientation
     /// (`run.keep_mirror`), for its event: (key, value) pairs.
     pub(super) turned: Vec<(&'static str, serde_json::Value)>,
