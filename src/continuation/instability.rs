@@ -256,8 +256,14 @@ impl Runner<'_> {
     /// Brackets the end of the branch between the current point and the
     /// failed trial `bad` at `h_bad` (see the module docs); a `bad` found
     /// elsewhere has been tried as a kink of the branch (`Runner::bridges`).
-    pub(super) fn locate(&mut self, h_bad: f64, bad: Candidate, tolerance: f64) -> Located {
-        let tol = 0.25 * tolerance * self.control_scale();
+    pub(super) fn locate(&mut self, h_bad: f64, bad: Candidate, crossing: Option<f64>) -> Located {
+        // relative tolerances: a crossing on the branch (hi a saddle of it)
+        // closes to `crossing` where it is set (`run.bifurcation_tolerance`);
+        // an end with no state of the branch beyond (a snap, as the d-cone's
+        // most often is) to `located_tolerance`
+        let (fine, scale) = (self.located_tolerance(), 0.25 * self.control_scale());
+        let relative = |c: &Candidate| if c.verdict == Verdict::Unstable { crossing.unwrap_or(fine) } else { fine };
+        let tol = |c: &Candidate| scale * relative(c);
         let mut lo = self.here_anchor();
         let mut lo_cand: Option<Candidate> = None;
         let mut found: Vec<(f64, Candidate)> = Vec::new();
@@ -271,9 +277,9 @@ impl Runner<'_> {
         lambdas.push((0.0, lo.falsi));
         // regula falsi (ITP) on lambda_min while hi is a saddle of the
         // branch and lo stable; bisection otherwise
-        let mut falsi = Falsi::new(lo.falsi, fails[0].c.falsi_lambda(), fails[0].h - lo.h, tol);
+        let mut falsi = Falsi::new(lo.falsi, fails[0].c.falsi_lambda(), fails[0].h - lo.h, tol(&fails[0].c));
         loop {
-            while fails[0].h - lo.h > tol && trials < MAX_TRIALS {
+            while fails[0].h - lo.h > tol(&fails[0].c) && trials < MAX_TRIALS {
                 let on_branch = fails[0].c.verdict == Verdict::Unstable && falsi.lo > 0.0 && falsi.hi < 0.0;
                 let h = falsi.next(lo.h, fails[0].h, on_branch);
                 let c = self.trial(&lo, h);
@@ -308,7 +314,7 @@ impl Runner<'_> {
                     if fails.is_empty() {
                         return Located::Continues(r, events);
                     }
-                    falsi = Falsi::new(r.falsi_lambda(), fails[0].c.falsi_lambda(), fails[0].h - hf, tol);
+                    falsi = Falsi::new(r.falsi_lambda(), fails[0].c.falsi_lambda(), fails[0].h - hf, tol(&fails[0].c));
                     lo = advance_to(&mut lambdas, &mut lo_cand, hf, r);
                 }
             }
@@ -329,11 +335,12 @@ impl Runner<'_> {
             if fails.is_empty() {
                 return Located::Continues(f.c, events);
             }
-            falsi = Falsi::new(f.c.falsi_lambda(), fails[0].c.falsi_lambda(), fails[0].h - f.h, tol);
+            falsi = Falsi::new(f.c.falsi_lambda(), fails[0].c.falsi_lambda(), fails[0].h - f.h, tol(&fails[0].c));
             lo = advance_to(&mut lambdas, &mut lo_cand, f.h, f.c);
         }
         self.state.events.extend(events);
         let hi = fails.remove(0);
+        let tolerance = relative(&hi.c);
         Located::End(lo_cand, hi.c, Search { trials, lambdas, h_hi: hi.h, tolerance, tangent: self.state.tangent.clone() })
     }
 
@@ -464,11 +471,10 @@ impl Runner<'_> {
     fn reclose(&mut self, hi: &Candidate, search: &Search) -> crate::error::Result<Reclosed> {
         let h_lo = search.lambdas.last().map_or(0.0, |p| p.0);
         let h = search.h_hi - h_lo;
-        let fine = self.spec.fc_tolerance;
-        self.out.log(&format!("  the end is the d-cone: its bracket ({:.3e} of the control, to {:e}) closed again to fc_tolerance = {fine:e}", h, search.tolerance));
+        self.out.log(&format!("  the end is the d-cone: its bracket ({:.3e} of the control, to {:e}) closed again to fc_tolerance = {:e}", h, search.tolerance, self.spec.fc_tolerance));
         // (its trials converge Newton-Raphson from the prediction first, as any bracket's)
         self.bracketing = true;
-        let located = self.locate(h, hi.clone(), fine);
+        let located = self.locate(h, hi.clone(), None);
         self.bracketing = false;
         match located {
             Located::Continues(c, events) => {

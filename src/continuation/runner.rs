@@ -443,15 +443,13 @@ impl<'o> Runner<'o> {
         }
     }
 
-    /// The relative tolerance a branch's end is bracketed to: as
-    /// `located_tolerance`, but `bifurcation_tolerance` between the symmetry
-    /// breaking and the d-cone (the d-cone's own bracket is then closed again
-    /// to fc_tolerance, `Runner::reclose`).
-    pub(super) fn end_tolerance(&self) -> f64 {
-        match self.spec.bifurcation_tolerance {
-            Some(t) if self.state.symmetry_breaking.is_some() && self.state.dcone.is_none() && self.state.trace_back.is_none() => t,
-            _ => self.located_tolerance(),
-        }
+    /// The relative tolerance a crossing of zero by lambda_min on the branch
+    /// is bracketed to where it is not `located_tolerance`:
+    /// `bifurcation_tolerance` between the symmetry breaking and the d-cone
+    /// (the d-cone's own bracket, where it was such a crossing, is then
+    /// closed again to fc_tolerance: `Runner::reclose`).
+    pub(super) fn crossing_tolerance(&self) -> Option<f64> {
+        self.spec.bifurcation_tolerance.filter(|_| self.state.symmetry_breaking.is_some() && self.state.dcone.is_none() && self.state.trace_back.is_none())
     }
 
     /// The size of `h` in the units of the tolerance of located points: F,
@@ -692,8 +690,8 @@ impl<'o> Runner<'o> {
                     }
                     self.out.log(&format!("step {h:.4e} from F = {} z = {}: {}; locating where the branch ends", self.state.here.force, self.state.here.z, c.verdict.key()));
                     self.bracketing = true;
-                    let tolerance = self.end_tolerance();
-                    let located = crate::profile::timed(crate::profile::Phase::Bracketing, || self.locate(h, c, tolerance));
+                    let crossing = self.crossing_tolerance();
+                    let located = crate::profile::timed(crate::profile::Phase::Bracketing, || self.locate(h, c, crossing));
                     self.bracketing = false;
                     match located {
                         super::instability::Located::Continues(c, events) => {

@@ -129,11 +129,14 @@ pub struct RunSpec {
     /// slides past the d-cone in fewer trials.
     pub slide_tolerance: Option<f64>,
     /// Relative tolerance of the ends of branches between the symmetry
-    /// breaking and the d-cone (the wrinkled branch's bifurcations and jumps;
-    /// the limit points of F(z) keep fc_tolerance); default fc_tolerance. The
-    /// end that turns out to be the d-cone has its bracket closed again to
-    /// fc_tolerance from its last state before the snap. A coarser one
-    /// brackets each end of the paper sheet's cascade of wrinkles in fewer trials.
+    /// breaking and the d-cone where lambda_min crosses zero on the branch
+    /// (the bracket's far end a saddle of it: the wrinkled branch's
+    /// bifurcations); default fc_tolerance. Ends with no state of the
+    /// branch beyond (a snap, as the d-cone's most often is) and the limit
+    /// points of F(z) keep fc_tolerance; a d-cone that was such a crossing
+    /// has its bracket closed again to fc_tolerance from its last state
+    /// before the snap. A coarser one brackets each end of the paper sheet's
+    /// cascade of wrinkles in fewer trials.
     pub bifurcation_tolerance: Option<f64>,
     /// Past an instability, the largest per-vertex push (sigma) along the
     /// critical mode (or a seeded random field) that leaves the unstable branch.
