@@ -119,7 +119,11 @@ fn slide_tolerance_coarsens_only_the_brackets_past_the_dcone() {
 fn bifurcation_tolerance_coarsens_the_brackets_between_the_symmetry_breaking_and_the_dcone() {
     let force = "control = \"force\"\nstart = 100.0\nstep = 500.0\nmax_step = 4000.0\nmax_force = 110000.0\ntrace_back = false";
     let disp = "control = \"displacement\"\nstart = 0.2\nstep = 0.1\nmax_step = 0.4\nmax_z = 2.0\ntrace_back = false";
-    let tol = 0.05;
+    // 0.2: wide enough that, before the bracket kept fc_tolerance until
+    // lambda_min was seen to fall to zero, force control read the
+    // bifurcation as a `jump` (F = 12,338, 3 trials), and displacement
+    // control brackets its d-cone coarsely and closes it again
+    let tol = 0.2;
     let coarse = |base: &str| format!("{base}\nbifurcation_tolerance = {tol}");
     let fine = run(&with_run("quickstart.toml", force), "bif_fine");
     let runs = [("force", run(&with_run("quickstart.toml", &coarse(force)), "bif_coarse")), ("displacement", run(&with_run("quickstart.toml", &coarse(disp)), "bif_coarse_disp"))];
@@ -134,6 +138,7 @@ fn bifurcation_tolerance_coarsens_the_brackets_between_the_symmetry_breaking_and
         // bracketed to the coarse tolerance, and found within it
         let bif = events(s, "bifurcation");
         assert_eq!(bif.len(), 1, "{control}: {:?}", s.events);
+        assert!(events(s, "jump").is_empty(), "{control}: {:?}", s.events);
         let bif = bif[0];
         let (w, scale, fw) = match *control {
             "force" => (width(bif, "force_lo", "force_hi"), bif.force, width(&fine_bif, "force_lo", "force_hi")),
@@ -153,6 +158,9 @@ fn bifurcation_tolerance_coarsens_the_brackets_between_the_symmetry_breaking_and
         }
         assert!(rel(dc.force, fine_dc.force) < 1e-3, "{control}: F_c {} vs {}", dc.force, fine_dc.force);
         assert!(detail(ev, "bend_after") > detail(ev, "stretch_after"));
+        if *control == "displacement" {
+            assert_eq!(detail(ev, "reclosed_from"), tol, "{:?}", ev.details);
+        }
         // its last stretched state is a row, and the snapped state the next
         let k = ev.step;
         assert!(s.rows[k - 1].stretch > s.rows[k - 1].bend && s.rows[k].branch == "dcone", "{:?}", &s.rows[k - 1..=k]);

@@ -109,24 +109,7 @@ impl Search {
     /// Where a contact leaves its WCA cutoff instead, lambda_min jumps from a
     /// finite value to below zero.
     pub fn continuous(&self) -> bool {
-        // a crossing seen by converged checks: lambda_min went from above
-        // zero to below it (beyond the noise of 1e-9) on the branch itself,
-        // inside the saddle tolerance (the paper's sheet: +9.5e-11, -1.7e-9,
-        // -7.3e-9 at the last three stable points, where lambda^2 grows)
-        let known: Vec<(f64, f64)> = self.lambdas.iter().copied().filter(|(_, l)| l.is_finite()).collect();
-        if known.windows(2).any(|w| w[0].1 > 0.0 && w[1].1 < -0.1 * crate::stability::SADDLE_TOLERANCE) {
-            return true;
-        }
-        let mut known = known.iter().rev();
-        let (Some(&(h1, l1)), Some(&(h0, l0))) = (known.next(), known.next()) else {
-            return true;
-        };
-        if h1 <= h0 {
-            return true;
-        }
-        let slope = (l1 * l1 - l0 * l0) / (h1 - h0);
-        let at_hi = l1 * l1 + slope * (self.h_hi - h1);
-        at_hi <= 0.5 * l1 * l1
+        falls_to_zero(&self.lambdas, self.h_hi)
     }
 
     /// Where lambda_min reaches zero (h from the current point, as in
@@ -144,6 +127,29 @@ impl Search {
         let (h0, l0) = pts[i];
         Some(h0 + l0 * (h1 - h0) / (l0 - l1))
     }
+}
+
+/// [`Search::continuous`] on lambda_min along the branch (`lambdas`, h
+/// from the current point) and the bracket's far end at `h_hi`.
+fn falls_to_zero(lambdas: &[(f64, f64)], h_hi: f64) -> bool {
+    // a crossing seen by converged checks: lambda_min went from above
+    // zero to below it (beyond the noise of 1e-9) on the branch itself,
+    // inside the saddle tolerance (the paper's sheet: +9.5e-11, -1.7e-9,
+    // -7.3e-9 at the last three stable points, where lambda^2 grows)
+    let known: Vec<(f64, f64)> = lambdas.iter().copied().filter(|(_, l)| l.is_finite()).collect();
+    if known.windows(2).any(|w| w[0].1 > 0.0 && w[1].1 < -0.1 * crate::stability::SADDLE_TOLERANCE) {
+        return true;
+    }
+    let mut known = known.iter().rev();
+    let (Some(&(h1, l1)), Some(&(h0, l0))) = (known.next(), known.next()) else {
+        return true;
+    };
+    if h1 <= h0 {
+        return true;
+    }
+    let slope = (l1 * l1 - l0 * l0) / (h1 - h0);
+    let at_hi = l1 * l1 + slope * (h_hi - h1);
+    at_hi <= 0.5 * l1 * l1
 }
 
 /// The next trial of a bracket `[lo, hi]` on a value that changes sign
@@ -261,9 +267,15 @@ impl Runner<'_> {
         // closes to `crossing` where it is set (`run.bifurcation_tolerance`);
         // an end with no state of the branch beyond (a snap, as the d-cone's
         // most often is) to `located_tolerance`
+        // (and only once lambda_min is seen to fall to zero on the way, so
+        // that the bracket's width does not read a crossing as a jump: R =
+        // 100 at z = 0.777, lambda_min 2.1e-6 at lo and -1.4e-6 at hi)
         let (fine, scale) = (self.located_tolerance(), 0.25 * self.control_scale());
-        let relative = |c: &Candidate| if c.verdict == Verdict::Unstable { crossing.unwrap_or(fine) } else { fine };
-        let tol = |c: &Candidate| scale * relative(c);
+        let relative = |c: &Candidate, h: f64, lambdas: &[(f64, f64)]| match crossing {
+            Some(coarse) if c.verdict == Verdict::Unstable && falls_to_zero(lambdas, h) => coarse,
+            _ => fine,
+        };
+        let tol = |c: &Candidate, h: f64, lambdas: &[(f64, f64)]| scale * relative(c, h, lambdas);
         let mut lo = self.here_anchor();
         let mut lo_cand: Option<Candidate> = None;
         let mut found: Vec<(f64, Candidate)> = Vec::new();
@@ -277,9 +289,9 @@ impl Runner<'_> {
         lambdas.push((0.0, lo.falsi));
         // regula falsi (ITP) on lambda_min while hi is a saddle of the
         // branch and lo stable; bisection otherwise
-        let mut falsi = Falsi::new(lo.falsi, fails[0].c.falsi_lambda(), fails[0].h - lo.h, tol(&fails[0].c));
+        let mut falsi = Falsi::new(lo.falsi, fails[0].c.falsi_lambda(), fails[0].h - lo.h, tol(&fails[0].c, fails[0].h, &lambdas));
         loop {
-            while fails[0].h - lo.h > tol(&fails[0].c) && trials < MAX_TRIALS {
+            while fails[0].h - lo.h > tol(&fails[0].c, fails[0].h, &lambdas) && trials < MAX_TRIALS {
                 let on_branch = fails[0].c.verdict == Verdict::Unstable && falsi.lo > 0.0 && falsi.hi < 0.0;
                 let h = falsi.next(lo.h, fails[0].h, on_branch);
                 let c = self.trial(&lo, h);
@@ -314,7 +326,7 @@ impl Runner<'_> {
                     if fails.is_empty() {
                         return Located::Continues(r, events);
                     }
-                    falsi = Falsi::new(r.falsi_lambda(), fails[0].c.falsi_lambda(), fails[0].h - hf, tol(&fails[0].c));
+                    falsi = Falsi::new(r.falsi_lambda(), fails[0].c.falsi_lambda(), fails[0].h - hf, tol(&fails[0].c, fails[0].h, &lambdas));
                     lo = advance_to(&mut lambdas, &mut lo_cand, hf, r);
                 }
             }
@@ -335,12 +347,12 @@ impl Runner<'_> {
             if fails.is_empty() {
                 return Located::Continues(f.c, events);
             }
-            falsi = Falsi::new(f.c.falsi_lambda(), fails[0].c.falsi_lambda(), fails[0].h - f.h, tol(&fails[0].c));
+            falsi = Falsi::new(f.c.falsi_lambda(), fails[0].c.falsi_lambda(), fails[0].h - f.h, tol(&fails[0].c, fails[0].h, &lambdas));
             lo = advance_to(&mut lambdas, &mut lo_cand, f.h, f.c);
         }
         self.state.events.extend(events);
         let hi = fails.remove(0);
-        let tolerance = relative(&hi.c);
+        let tolerance = relative(&hi.c, hi.h, &lambdas);
         Located::End(lo_cand, hi.c, Search { trials, lambdas, h_hi: hi.h, tolerance, tangent: self.state.tangent.clone() })
     }
 
@@ -565,12 +577,14 @@ impl Runner<'_> {
         // tracing the d-cone branch back: it ends where the sheet unfolds
         let unfolds = tracing_back && !folded(far.energies.stretch, far.energies.bend);
         let mut tolerance = search.tolerance;
+        let mut reclosed_from = None;
         if dcone && tolerance > self.spec.fc_tolerance {
             match self.reclose(&hi, &search)? {
                 Reclosed::Closed(b) => {
                     (crit, critical_mode, continuous, lambda_zero) = (b.crit, b.critical_mode, b.continuous, b.lambda_zero);
                     lo_row = self.state.rows[self.state.here_row].clone();
                     lo_x = self.state.x.clone();
+                    reclosed_from = Some(tolerance);
                     tolerance = self.spec.fc_tolerance;
                 }
                 Reclosed::Done => return Ok(()),
@@ -617,6 +631,9 @@ impl Runner<'_> {
         let mut ev = event_of(&crit, step);
         if let Some((k, _, v)) = lambda_zero.filter(|_| crit.kind == "bifurcation") {
             ev = ev.with(k, v);
+        }
+        if let Some(t) = reclosed_from {
+            ev = ev.with("reclosed_from", t);
         }
         let mut ev = ev
             .with("continuous", continuous)

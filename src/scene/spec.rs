@@ -131,7 +131,10 @@ pub struct RunSpec {
     /// Relative tolerance of the ends of branches between the symmetry
     /// breaking and the d-cone where lambda_min crosses zero on the branch
     /// (the bracket's far end a saddle of it: the wrinkled branch's
-    /// bifurcations); default fc_tolerance. Ends with no state of the
+    /// bifurcations), once the bracket's trials have seen lambda_min fall
+    /// to zero (where it jumps below zero, the end keeps fc_tolerance, so
+    /// that the bracket's width does not read a crossing as a jump);
+    /// default fc_tolerance. Ends with no state of the
     /// branch beyond (a snap, as the d-cone's most often is) and the limit
     /// points of F(z) keep fc_tolerance; a d-cone that was such a crossing
     /// has its bracket closed again to fc_tolerance from its last state
