@@ -126,10 +126,13 @@ fn resume_refuses_a_changed_scene_and_bad_run_fields_are_named() {
     let out = dcone(&["run", scene.to_str().unwrap(), "--out", dir.to_str().unwrap(), "--resume"]);
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("changed"), "{}", String::from_utf8_lossy(&out.stderr));
-    // the tolerance of the brackets still to come may change
+    // the tolerance of the brackets still to come may change; the run,
+    // finished at its max_force, stays finished: no row is added
+    let curve = read(&dir.join("curve.csv"));
     std::fs::write(&scene, text.replace("max_force = 600.0", "bifurcation_tolerance = 0.01\nmax_force = 600.0")).unwrap();
     let out = dcone(&["run", scene.to_str().unwrap(), "--out", dir.to_str().unwrap(), "--resume", "--quiet"]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(read(&dir.join("curve.csv")), curve, "a finished run resumed with a new tolerance gained rows");
     for (bad, field) in [("step = 250.0", "step = -1.0"), ("control = \"force\"", "control = \"sideways\""), ("max_force = 600.0", "fc_tolerance = 2.0\nmax_force = 600.0"), ("max_force = 600.0", "slide_tolerance = 0.0\nmax_force = 600.0"), ("max_force = 600.0", "bifurcation_tolerance = 1.5\nmax_force = 600.0")] {
         std::fs::write(&scene, text.replace(bad, field)).unwrap();
         let out = dcone(&["run", scene.to_str().unwrap(), "--out", tmp("bad").to_str().unwrap()]);

@@ -62,8 +62,12 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
                     changed.join("; ")
                 );
             }
-            // the run goes on to the new end
-            if s.finished.as_deref().is_some_and(|w| w.starts_with("max_force") || w.starts_with("max_z")) {
+            // the run goes on to the new end, where the end it stopped at
+            // grew (a finished run resumed with only a tolerance changed
+            // stays finished)
+            let larger = |old: Option<f64>, new: Option<f64>| matches!((old, new), (Some(o), Some(n)) if n > o);
+            let (o, n) = (&s.scene.run, &scene.run);
+            if s.finished.as_deref().is_some_and(|w| (w.starts_with("max_force") && larger(o.max_force, n.max_force)) || (w.starts_with("max_z") && larger(o.max_z, n.max_z))) {
                 s.finished = None;
             }
             s.scene = scene.clone();

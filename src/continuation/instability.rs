@@ -16,7 +16,10 @@
 //! that, and each had cost a bracket and a spurious `jump` or
 //! `bifurcation`); where it is, the bracket goes on from it. The bracket ends `fc_tolerance / 4`
 //! wide (relative), so its midpoint is within `fc_tolerance`
-//! (`slide_tolerance` past the d-cone and its trace-back, where it is set).
+//! (`slide_tolerance` past the d-cone and its trace-back, where it is set;
+//! `bifurcation_tolerance` between the symmetry breaking and the d-cone,
+//! where it is set, for crossings on the branch once lambda_min is seen to
+//! fall to zero, a d-cone found so closed again: [`Runner::reclose`]).
 //!
 //! **Classify.** The critical mode (the saddle's lowest eigenvector at
 //! `hi`, or the last stable one's at `lo`) against the branch's tangent
@@ -182,6 +185,14 @@ impl Falsi {
         Falsi { lo, hi, w0, tol, n_max: n_half + 1, j: 0 }
     }
 
+    /// The same bracket, now `w` wide, to close to `tol` instead (the
+    /// values at its ends kept): a no-op where `tol` is unchanged.
+    pub fn retarget(&mut self, w: f64, tol: f64) {
+        if tol != self.tol {
+            *self = Falsi::new(self.lo, self.hi, w, tol);
+        }
+    }
+
     /// The next trial inside `(h_lo, h_hi)`; by regula falsi only where `interpolate`.
     pub fn next(&mut self, h_lo: f64, h_hi: f64, interpolate: bool) -> f64 {
         let w = h_hi - h_lo;
@@ -291,7 +302,13 @@ impl Runner<'_> {
         // branch and lo stable; bisection otherwise
         let mut falsi = Falsi::new(lo.falsi, fails[0].c.falsi_lambda(), fails[0].h - lo.h, tol(&fails[0].c, fails[0].h, &lambdas));
         loop {
-            while fails[0].h - lo.h > tol(&fails[0].c, fails[0].h, &lambdas) && trials < MAX_TRIALS {
+            loop {
+                // (the tolerance may change as the trials see lambda_min fall)
+                let t = tol(&fails[0].c, fails[0].h, &lambdas);
+                if fails[0].h - lo.h <= t || trials >= MAX_TRIALS {
+                    break;
+                }
+                falsi.retarget(fails[0].h - lo.h, t);
                 let on_branch = fails[0].c.verdict == Verdict::Unstable && falsi.lo > 0.0 && falsi.hi < 0.0;
                 let h = falsi.next(lo.h, fails[0].h, on_branch);
                 let c = self.trial(&lo, h);
@@ -633,7 +650,8 @@ impl Runner<'_> {
             ev = ev.with(k, v);
         }
         if let Some(t) = reclosed_from {
-            ev = ev.with("reclosed_from", t);
+            // the snapped state was reached from the coarse bracket's hi
+            ev = ev.with("reclosed_from", t).with("snapped_from_z", hi.z).with("snapped_from_force", hi.force);
         }
         let mut ev = ev
             .with("continuous", continuous)

@@ -447,9 +447,12 @@ impl<'o> Runner<'o> {
     /// is bracketed to where it is not `located_tolerance`:
     /// `bifurcation_tolerance` between the symmetry breaking and the d-cone
     /// (the d-cone's own bracket, where it was such a crossing, is then
-    /// closed again to fc_tolerance: `Runner::reclose`).
+    /// closed again to fc_tolerance: `Runner::reclose`). Not under
+    /// arclength control: there a re-close from the coarse bracket's lo
+    /// would measure its ends on two different hyperplanes.
     pub(super) fn crossing_tolerance(&self) -> Option<f64> {
-        self.spec.bifurcation_tolerance.filter(|_| self.state.symmetry_breaking.is_some() && self.state.dcone.is_none() && self.state.trace_back.is_none())
+        let between = self.state.symmetry_breaking.is_some() && self.state.dcone.is_none() && self.state.trace_back.is_none();
+        self.spec.bifurcation_tolerance.filter(|_| between && self.spec.control != Control::Arclength)
     }
 
     /// The size of `h` in the units of the tolerance of located points: F,

@@ -136,9 +136,10 @@ pub struct RunSpec {
     /// that the bracket's width does not read a crossing as a jump);
     /// default fc_tolerance. Ends with no state of the
     /// branch beyond (a snap, as the d-cone's most often is) and the limit
-    /// points of F(z) keep fc_tolerance; a d-cone that was such a crossing
-    /// has its bracket closed again to fc_tolerance from its last state
-    /// before the snap. A coarser one brackets each end of the paper sheet's
+    /// points of F(z) located on the branch keep fc_tolerance; a d-cone
+    /// that was such a crossing has its bracket closed again to
+    /// fc_tolerance from its last state before the snap. Arclength control
+    /// keeps fc_tolerance throughout. A coarser one brackets each end of the paper sheet's
     /// cascade of wrinkles in fewer trials.
     pub bifurcation_tolerance: Option<f64>,
     /// Past an instability, the largest per-vertex push (sigma) along the
