@@ -142,3 +142,45 @@ fn resume_refuses_a_changed_scene_and_bad_run_fields_are_named() {
         assert!(err.contains(name), "error for {field:?} should name it: {err}");
     }
 }
+
+#[test]
+fn a_run_stopped_between_a_bracket_and_leaving_its_end_resumes_with_one_trial() {
+    // the quickstart sheet under force control: the symmetry breaking is its
+    // first located end; DCONE_EXIT_AFTER_BRACKET exits as a kill would, right
+    // after the end is checkpointed and before the branch switch
+    let scene = "problems/quickstart.toml";
+    let full = tmp("pending-full");
+    let out = dcone(&["run", scene, "--out", full.to_str().unwrap(), "--quiet"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let part = tmp("pending-part");
+    let out = Command::new(env!("CARGO_BIN_EXE_dcone"))
+        .args(["run", scene, "--out", part.to_str().unwrap(), "--quiet"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .env("DCONE_EXIT_AFTER_BRACKET", "1")
+        .stdout(Stdio::null())
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(75), "{}", String::from_utf8_lossy(&out.stderr));
+    let ck: serde_json::Value = serde_json::from_str(&read(&part.join("checkpoint.json"))).unwrap();
+    let pending = &ck["pending_end"];
+    assert!(pending["width"].as_f64().unwrap() > 0.0 && pending["trials"].as_u64().unwrap() >= 3, "{pending}");
+    assert!(ck["events"].as_array().unwrap().is_empty());
+    let out = dcone(&["run", scene, "--out", part.to_str().unwrap(), "--resume", "--quiet"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(read(&part.join("run.log")).contains("resumed with a located end pending"));
+    let ck: serde_json::Value = serde_json::from_str(&read(&part.join("checkpoint.json"))).unwrap();
+    assert!(ck["pending_end"].is_null());
+    // the same events, at the same loads; the symmetry breaking's bracket one trial more
+    let events = |d: &Path| -> Vec<serde_json::Value> { serde_json::from_str::<serde_json::Value>(&read(&d.join("events.json"))).unwrap().as_array().unwrap().clone() };
+    let (a, b) = (events(&full), events(&part));
+    let kinds = |e: &[serde_json::Value]| e.iter().map(|e| e["kind"].as_str().unwrap().to_string()).collect::<Vec<_>>();
+    assert_eq!(kinds(&a), kinds(&b));
+    assert!(kinds(&a).contains(&"dcone".to_string()), "{:?}", kinds(&a));
+    for (x, y) in a.iter().zip(&b) {
+        let (fx, fy) = (x["force"].as_f64().unwrap(), y["force"].as_f64().unwrap());
+        assert!((fx - fy).abs() <= 1e-6 * fx.abs(), "{}: F = {fx} uninterrupted, {fy} resumed", x["kind"]);
+    }
+    assert_eq!(b[0]["kind"], "symmetry_breaking");
+    assert_eq!(b[0]["details"]["bisections"].as_u64().unwrap(), a[0]["details"]["bisections"].as_u64().unwrap() + 1);
+    assert_eq!(b[0]["details"]["mechanism"], a[0]["details"]["mechanism"]);
+}

@@ -44,13 +44,17 @@ use super::events::Event;
 use super::hysteresis::{maxwell, Sample};
 use super::runner::{Anchor, Runner};
 use super::solve::{descend_along, problem, Target};
-use super::state::{Critical, Point, Resume};
+use super::state::{Critical, PendingEnd, Point, Resume};
 use super::trial::{self, Candidate, Verdict};
 use crate::mesh::turn::Turn;
 use crate::minimize::problem::max_step;
 use crate::minimize::Termination;
 use crate::rng::SplitMix64;
 use crate::scene::Control;
+
+/// Environment variable: exit (status 75) right after a located end is
+/// checkpointed as pending, as a kill there would (`tests/run_cli.rs`).
+pub const EXIT_AFTER_BRACKET: &str = "DCONE_EXIT_AFTER_BRACKET";
 
 /// Trials one bracket may take.
 const MAX_TRIALS: usize = 60;
@@ -489,6 +493,49 @@ impl Runner<'_> {
         Bracketed { crit, critical_mode, on_branch, continuous, lambda_zero, z_hi }
     }
 
+    /// Writes the checkpoint with the located end pending
+    /// (`RunState::pending_end`): the bracket as seen from the current
+    /// point, its last state on the branch. Leaving an end can take as long
+    /// as its bracket (the paper's sheet: 89 to 884 s); a run killed
+    /// meanwhile then closes the bracket again with one trial
+    /// ([`Runner::resume_pending`]). The next checkpoint clears it.
+    fn mark_pending(&mut self, search: &Search) -> crate::error::Result<()> {
+        let h_lo = search.lambdas.last().map_or(0.0, |p| p.0);
+        self.state.pending_end = Some(PendingEnd {
+            width: search.h_hi - h_lo,
+            lambdas: search.lambdas.iter().map(|&(h, l)| (h - h_lo, l)).collect(),
+            trials: search.trials,
+            tolerance: search.tolerance,
+            tangent: search.tangent.clone(),
+            h: self.state.h,
+        });
+        self.save_state()?;
+        if std::env::var_os(EXIT_AFTER_BRACKET).is_some() {
+            // a kill at the worst moment, for the tests (README, Tests)
+            self.out.log(&format!("  {EXIT_AFTER_BRACKET}: exiting with the end pending"));
+            std::process::exit(75);
+        }
+        Ok(())
+    }
+
+    /// A run resumed with an end pending: one trial from the current point
+    /// to the bracket's far end, then the end is classified and left as the
+    /// interrupted run would have (its trials' lambda_min and tangent kept).
+    pub(super) fn resume_pending(&mut self, p: PendingEnd) -> crate::error::Result<()> {
+        self.out.log(&format!("  resumed with a located end pending: its far end {:.4e} away tried again", p.width));
+        let here = self.here_anchor();
+        self.bracketing = true;
+        let c = self.trial(&here, p.width);
+        self.bracketing = false;
+        self.state.h = p.h;
+        if c.verdict == Verdict::Continues {
+            // (the bracket's far end was a long step after all)
+            return self.continued(p.width, c);
+        }
+        let search = Search { trials: p.trials + 1, lambdas: p.lambdas, h_hi: p.width, tolerance: p.tolerance, tangent: p.tangent };
+        crate::profile::timed(crate::profile::Phase::Bracketing, || self.end_of_branch(None, c, search))
+    }
+
     /// The d-cone found at the end of a bracket coarser than fc_tolerance
     /// (`run.bifurcation_tolerance`): the bracket is closed again to
     /// fc_tolerance, from the current point (its last state before the
@@ -536,6 +583,7 @@ impl Runner<'_> {
                 return Ok(());
             }
         }
+        self.mark_pending(&search)?;
         let Bracketed { mut crit, mut critical_mode, on_branch, mut continuous, mut lambda_zero, z_hi } = self.bracketed(&hi, &search);
         let mut lo_row = self.state.rows[self.state.here_row].clone();
         let mut lo_x = self.state.x.clone();

@@ -91,6 +91,7 @@ impl<'o> Runner<'o> {
 
     /// Writes the checkpoint (and the outputs derived from it), with the time so far.
     pub fn checkpoint(&mut self) -> crate::error::Result<()> {
+        self.state.pending_end = None;
         self.state.seconds = self.seconds_before + self.started.elapsed().as_secs_f64();
         // the check's factor at the current state goes on to the next step
         // (its first Newton step, and the symbolic analysis); its vertex
@@ -104,6 +105,13 @@ impl<'o> Runner<'o> {
         if !kept {
             *self.settings.factor.borrow_mut() = None;
         }
+        self.out.checkpoint(&self.state)
+    }
+
+    /// Writes the state as it is (the time so far updated), the factor and
+    /// its vertex order left as the last checkpoint had them.
+    pub(super) fn save_state(&mut self) -> crate::error::Result<()> {
+        self.state.seconds = self.seconds_before + self.started.elapsed().as_secs_f64();
         self.out.checkpoint(&self.state)
     }
 
@@ -643,6 +651,9 @@ impl<'o> Runner<'o> {
     pub fn run(&mut self) -> crate::error::Result<()> {
         if self.state.rows.is_empty() {
             self.first_point()?;
+        }
+        if let Some(p) = self.state.pending_end.take() {
+            self.resume_pending(p)?;
         }
         let (min_step, max_step) = (self.spec.min_step(), self.spec.max_step());
         while self.state.finished.is_none() {

@@ -91,6 +91,28 @@ pub struct RunState {
     /// rebuilds the identical factor; None when it holds none.
     #[serde(default)]
     pub ordering: Option<Vec<u32>>,
+    /// A located end not yet left: written with the bracket's last state
+    /// (the current point) before the branch switch or the snap, so that a
+    /// run killed while it leaves the end closes the bracket again with one
+    /// trial instead of all of them. Cleared by the next checkpoint.
+    #[serde(default)]
+    pub pending_end: Option<PendingEnd>,
+}
+
+/// The bracket of a located end, as seen from its last state on the branch.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct PendingEnd {
+    /// From the current point to the bracket's far end, in the control.
+    pub width: f64,
+    /// lambda_min along the branch (h from the current point; NaN unknown).
+    #[serde(with = "crate::io::nan_as_null_pairs")]
+    pub lambdas: Vec<(f64, f64)>,
+    pub trials: usize,
+    pub tolerance: f64,
+    /// The branch's tangent where the failed step started.
+    pub tangent: Option<Vec<f64>>,
+    /// The step size the run goes on with once the end is left.
+    pub h: f64,
 }
 
 impl RunState {
@@ -129,6 +151,7 @@ impl RunState {
             seconds: 0.0,
             profile: Vec::new(),
             ordering: None,
+            pending_end: None,
         }
     }
 }

@@ -35,6 +35,17 @@ pub fn bounds(x: &[f64], ring: &[[f64; 3]]) -> ([f64; 3], [f64; 3]) {
 
 /// serde for an `f64` that may be NaN (not checked, not defined): NaN is
 /// written as `null` and read back from it (JSON has no NaN).
+/// A list of `(h, value)` pairs whose values may be NaN (JSON null).
+pub mod nan_as_null_pairs {
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+    pub fn serialize<S: Serializer>(v: &[(f64, f64)], s: S) -> Result<S::Ok, S::Error> {
+        v.iter().map(|&(h, l)| (h, l.is_finite().then_some(l))).collect::<Vec<_>>().serialize(s)
+    }
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<(f64, f64)>, D::Error> {
+        Ok(Vec::<(f64, Option<f64>)>::deserialize(d)?.into_iter().map(|(h, l)| (h, l.unwrap_or(f64::NAN))).collect())
+    }
+}
+
 pub mod nan_as_null {
     use serde::{Deserialize, Deserializer, Serializer};
     pub fn serialize<S: Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
