@@ -167,7 +167,11 @@ fn a_run_stopped_between_a_bracket_and_leaving_its_end_resumes_with_one_trial() 
     assert!(ck["events"].as_array().unwrap().is_empty());
     let out = dcone(&["run", scene, "--out", part.to_str().unwrap(), "--resume", "--quiet"]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    assert!(read(&part.join("run.log")).contains("resumed with a located end pending"));
+    // one trial after the resume, then the end is classified
+    let log = read(&part.join("run.log"));
+    let after = &log[log.find("resumed with a located end pending").expect("the resume from the pending end")..];
+    let after = &after[..after.find("ends between").expect("the end classified")];
+    assert_eq!(after.matches("trial h =").count(), 1, "{after}");
     let ck: serde_json::Value = serde_json::from_str(&read(&part.join("checkpoint.json"))).unwrap();
     assert!(ck["pending_end"].is_null());
     // the same events, at the same loads; the symmetry breaking's bracket one trial more
@@ -180,7 +184,18 @@ fn a_run_stopped_between_a_bracket_and_leaving_its_end_resumes_with_one_trial() 
         let (fx, fy) = (x["force"].as_f64().unwrap(), y["force"].as_f64().unwrap());
         assert!((fx - fy).abs() <= 1e-6 * fx.abs(), "{}: F = {fx} uninterrupted, {fy} resumed", x["kind"]);
     }
+    // the symmetry breaking as classified from the bracket's stored trials:
+    // every number of its event (where lambda_min is zero, the mode's
+    // overlap with the stored tangent, ...) as the uninterrupted run's
     assert_eq!(b[0]["kind"], "symmetry_breaking");
     assert_eq!(b[0]["details"]["bisections"].as_u64().unwrap(), a[0]["details"]["bisections"].as_u64().unwrap() + 1);
-    assert_eq!(b[0]["details"]["mechanism"], a[0]["details"]["mechanism"]);
+    for (k, va) in a[0]["details"].as_object().unwrap() {
+        let vb = &b[0]["details"][k];
+        match (va.as_f64(), vb.as_f64()) {
+            _ if k == "bisections" => {}
+            (Some(x), Some(y)) => assert!((x - y).abs() <= 1e-6 * x.abs().max(1.0), "{k}: {x} uninterrupted, {y} resumed"),
+            _ => assert_eq!(va, vb, "{k}"),
+        }
+    }
+    assert!((a[0]["z"].as_f64().unwrap() - b[0]["z"].as_f64().unwrap()).abs() <= 1e-9);
 }

@@ -499,7 +499,11 @@ impl Runner<'_> {
     /// as its bracket (the paper's sheet: 89 to 884 s); a run killed
     /// meanwhile then closes the bracket again with one trial
     /// ([`Runner::resume_pending`]). The next checkpoint clears it.
-    fn mark_pending(&mut self, search: &Search) -> crate::error::Result<()> {
+    fn mark_pending(&mut self, search: &Search, hi: &Candidate) -> crate::error::Result<()> {
+        if self.spec.control == Control::Arclength {
+            // (the bracket's hyperplane is the original point's, not the current one's)
+            return Ok(());
+        }
         let h_lo = search.lambdas.last().map_or(0.0, |p| p.0);
         self.state.pending_end = Some(PendingEnd {
             width: search.h_hi - h_lo,
@@ -508,9 +512,10 @@ impl Runner<'_> {
             tolerance: search.tolerance,
             tangent: search.tangent.clone(),
             h: self.state.h,
+            verdict: hi.verdict.key().to_string(),
         });
         self.save_state()?;
-        if std::env::var_os(EXIT_AFTER_BRACKET).is_some() {
+        if self.exit_after_bracket {
             // a kill at the worst moment, for the tests (README, Tests)
             self.out.log(&format!("  {EXIT_AFTER_BRACKET}: exiting with the end pending"));
             std::process::exit(75);
@@ -523,15 +528,28 @@ impl Runner<'_> {
     /// interrupted run would have (its trials' lambda_min and tangent kept).
     pub(super) fn resume_pending(&mut self, p: PendingEnd) -> crate::error::Result<()> {
         self.out.log(&format!("  resumed with a located end pending: its far end {:.4e} away tried again", p.width));
+        self.exit_after_bracket = false;
         let here = self.here_anchor();
         self.bracketing = true;
         let c = self.trial(&here, p.width);
-        self.bracketing = false;
         self.state.h = p.h;
-        if c.verdict == Verdict::Continues {
-            // (the bracket's far end was a long step after all)
-            return self.continued(p.width, c);
+        if c.verdict.key() != p.verdict {
+            // the far end reads otherwise from here (the bracket's own trial
+            // came from a farther state): the bracket from the current point
+            self.out.log(&format!("  the far end is {} from here, {} in the bracket: locating again", c.verdict.key(), p.verdict));
+            let crossing = self.crossing_tolerance();
+            let located = crate::profile::timed(crate::profile::Phase::Bracketing, || self.locate(p.width, c, crossing));
+            self.bracketing = false;
+            return match located {
+                Located::Continues(c, events) => {
+                    self.state.events.extend(events);
+                    self.state.h = (0.5 * p.width).max(self.spec.min_step());
+                    self.continued(p.width, c)
+                }
+                Located::End(lo, hi, search) => crate::profile::timed(crate::profile::Phase::Bracketing, || self.end_of_branch(lo, hi, search)),
+            };
         }
+        self.bracketing = false;
         let search = Search { trials: p.trials + 1, lambdas: p.lambdas, h_hi: p.width, tolerance: p.tolerance, tangent: p.tangent };
         crate::profile::timed(crate::profile::Phase::Bracketing, || self.end_of_branch(None, c, search))
     }
@@ -583,7 +601,7 @@ impl Runner<'_> {
                 return Ok(());
             }
         }
-        self.mark_pending(&search)?;
+        self.mark_pending(&search, &hi)?;
         let Bracketed { mut crit, mut critical_mode, on_branch, mut continuous, mut lambda_zero, z_hi } = self.bracketed(&hi, &search);
         let mut lo_row = self.state.rows[self.state.here_row].clone();
         let mut lo_x = self.state.x.clone();

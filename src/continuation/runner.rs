@@ -66,6 +66,10 @@ pub struct Runner<'o> {
     /// The last branch switch's try of the wrinkle's other orientation
     /// (`run.keep_mirror`), for its event: (key, value) pairs.
     pub(super) turned: Vec<(&'static str, serde_json::Value)>,
+    /// Exit (status 75) once a located end is checkpointed as pending
+    /// (`DCONE_EXIT_AFTER_BRACKET`, for the tests); not after a resume
+    /// from such an end.
+    pub(super) exit_after_bracket: bool,
 }
 
 impl<'o> Runner<'o> {
@@ -86,7 +90,7 @@ impl<'o> Runner<'o> {
             }
         }
         let mirror = settings.mirror.clone().or_else(|| crate::mesh::mirror::Mirror::of(&model.mesh.positions, d));
-        Runner { spec, model, settings, state, d, rings, thresholds, out, started: std::time::Instant::now(), seconds_before, step_start: crate::profile::snapshot(), mirror, bracketing: false, turned: Vec::new() }
+        Runner { spec, model, settings, state, d, rings, thresholds, out, started: std::time::Instant::now(), seconds_before, step_start: crate::profile::snapshot(), mirror, bracketing: false, turned: Vec::new(), exit_after_bracket: std::env::var_os(super::instability::EXIT_AFTER_BRACKET).is_some() }
     }
 
     /// Writes the checkpoint (and the outputs derived from it), with the time so far.

@@ -113,6 +113,8 @@ pub struct PendingEnd {
     pub tangent: Option<Vec<f64>>,
     /// The step size the run goes on with once the end is left.
     pub h: f64,
+    /// The verdict of the trial at the far end (`Verdict::key`).
+    pub verdict: String,
 }
 
 impl RunState {

@@ -33,9 +33,8 @@ pub fn bounds(x: &[f64], ring: &[[f64; 3]]) -> ([f64; 3], [f64; 3]) {
     (lo, hi)
 }
 
-/// serde for an `f64` that may be NaN (not checked, not defined): NaN is
-/// written as `null` and read back from it (JSON has no NaN).
-/// A list of `(h, value)` pairs whose values may be NaN (JSON null).
+/// serde for a list of `(h, value)` pairs whose values may be NaN or
+/// infinite (JSON null; read back as NaN).
 pub mod nan_as_null_pairs {
     use serde::{Deserialize, Deserializer, Serialize, Serializer};
     pub fn serialize<S: Serializer>(v: &[(f64, f64)], s: S) -> Result<S::Ok, S::Error> {
@@ -46,6 +45,8 @@ pub mod nan_as_null_pairs {
     }
 }
 
+/// serde for an `f64` that may be NaN (not checked, not defined): NaN is
+/// written as `null` and read back from it (JSON has no NaN).
 pub mod nan_as_null {
     use serde::{Deserialize, Deserializer, Serializer};
     pub fn serialize<S: Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
