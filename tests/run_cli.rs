@@ -162,8 +162,8 @@ fn a_run_stopped_between_a_bracket_and_leaving_its_end_resumes_with_one_trial() 
         .unwrap();
     assert_eq!(out.status.code(), Some(75), "{}", String::from_utf8_lossy(&out.stderr));
     let ck: serde_json::Value = serde_json::from_str(&read(&part.join("checkpoint.json"))).unwrap();
-    let pending = &ck["pending_end"];
-    assert!(pending["width"].as_f64().unwrap() > 0.0 && pending["trials"].as_u64().unwrap() >= 3, "{pending}");
+    let pending = &ck["pending_end"]["search"];
+    assert!(pending["h_hi"].as_f64().unwrap() > 0.0 && pending["trials"].as_u64().unwrap() >= 3, "{pending}");
     assert!(ck["events"].as_array().unwrap().is_empty());
     let out = dcone(&["run", scene, "--out", part.to_str().unwrap(), "--resume", "--quiet"]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));

@@ -49,7 +49,8 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
             let changed = scene_changes(&s.scene, &scene);
             // a finished run may be extended: a larger run.max_force or run.max_z;
             // and the tolerances of the brackets still to come may change
-            let grows = |old: Option<f64>, new: Option<f64>| old == new || matches!((old, new), (Some(o), Some(n)) if n > o);
+            let larger = |old: Option<f64>, new: Option<f64>| matches!((old, new), (Some(o), Some(n)) if n > o);
+            let grows = |old: Option<f64>, new: Option<f64>| old == new || larger(old, new);
             let resumable = ["run.max_force:", "run.max_z:", "run.bifurcation_tolerance:", "run.slide_tolerance:"];
             let only_ends = changed.iter().all(|c| resumable.iter().any(|k| c.starts_with(k)))
                 && grows(s.scene.run.max_force, scene.run.max_force)
@@ -65,7 +66,6 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
             // the run goes on to the new end, where the end it stopped at
             // grew (a finished run resumed with only a tolerance changed
             // stays finished)
-            let larger = |old: Option<f64>, new: Option<f64>| matches!((old, new), (Some(o), Some(n)) if n > o);
             let (o, n) = (&s.scene.run, &scene.run);
             if s.finished.as_deref().is_some_and(|w| (w.starts_with("max_force") && larger(o.max_force, n.max_force)) || (w.starts_with("max_z") && larger(o.max_z, n.max_z))) {
                 s.finished = None;

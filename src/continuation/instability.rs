@@ -45,6 +45,7 @@ use super::hysteresis::{maxwell, Sample};
 use super::runner::{Anchor, Runner};
 use super::solve::{descend_along, problem, Target};
 use super::state::{Critical, PendingEnd, Point, Resume};
+use serde::{Deserialize, Serialize};
 use super::trial::{self, Candidate, Verdict};
 use crate::mesh::turn::Turn;
 use crate::minimize::problem::max_step;
@@ -95,8 +96,10 @@ enum Reclosed {
 /// (h from the current point, lambda; NaN where the check's Lanczos did not
 /// converge, see [`Candidate::falsi_lambda`]), the last entry at the
 /// bracket's `lo`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Search {
     pub trials: usize,
+    #[serde(with = "crate::io::nan_as_null_pairs")]
     pub lambdas: Vec<(f64, f64)>,
     pub h_hi: f64,
     /// The relative tolerance it was closed to.
@@ -117,6 +120,17 @@ impl Search {
     /// finite value to below zero.
     pub fn continuous(&self) -> bool {
         falls_to_zero(&self.lambdas, self.h_hi)
+    }
+
+    /// From the bracket's lo (the last entry of `lambdas`) to its far end.
+    pub fn width(&self) -> f64 {
+        self.h_hi - self.lambdas.last().map_or(0.0, |p| p.0)
+    }
+
+    /// The same bracket with h measured from its lo.
+    pub fn rebased(&self) -> Search {
+        let h_lo = self.h_hi - self.width();
+        Search { lambdas: self.lambdas.iter().map(|&(h, l)| (h - h_lo, l)).collect(), h_hi: self.width(), ..self.clone() }
     }
 
     /// Where lambda_min reaches zero (h from the current point, as in
@@ -504,16 +518,7 @@ impl Runner<'_> {
             // (the bracket's hyperplane is the original point's, not the current one's)
             return Ok(());
         }
-        let h_lo = search.lambdas.last().map_or(0.0, |p| p.0);
-        self.state.pending_end = Some(PendingEnd {
-            width: search.h_hi - h_lo,
-            lambdas: search.lambdas.iter().map(|&(h, l)| (h - h_lo, l)).collect(),
-            trials: search.trials,
-            tolerance: search.tolerance,
-            tangent: search.tangent.clone(),
-            h: self.state.h,
-            verdict: hi.verdict.key().to_string(),
-        });
+        self.state.pending_end = Some(PendingEnd { search: search.rebased(), h: self.state.h, verdict: hi.verdict.key().to_string() });
         self.save_state()?;
         if self.exit_after_bracket {
             // a kill at the worst moment, for the tests (README, Tests)
@@ -527,30 +532,22 @@ impl Runner<'_> {
     /// to the bracket's far end, then the end is classified and left as the
     /// interrupted run would have (its trials' lambda_min and tangent kept).
     pub(super) fn resume_pending(&mut self, p: PendingEnd) -> crate::error::Result<()> {
-        self.out.log(&format!("  resumed with a located end pending: its far end {:.4e} away tried again", p.width));
+        let mut search = p.search;
+        let width = search.h_hi;
+        self.out.log(&format!("  resumed with a located end pending: its far end {width:.4e} away tried again"));
         self.exit_after_bracket = false;
         let here = self.here_anchor();
         self.bracketing = true;
-        let c = self.trial(&here, p.width);
+        let c = self.trial(&here, width);
+        self.bracketing = false;
         self.state.h = p.h;
         if c.verdict.key() != p.verdict {
             // the far end reads otherwise from here (the bracket's own trial
             // came from a farther state): the bracket from the current point
             self.out.log(&format!("  the far end is {} from here, {} in the bracket: locating again", c.verdict.key(), p.verdict));
-            let crossing = self.crossing_tolerance();
-            let located = crate::profile::timed(crate::profile::Phase::Bracketing, || self.locate(p.width, c, crossing));
-            self.bracketing = false;
-            return match located {
-                Located::Continues(c, events) => {
-                    self.state.events.extend(events);
-                    self.state.h = (0.5 * p.width).max(self.spec.min_step());
-                    self.continued(p.width, c)
-                }
-                Located::End(lo, hi, search) => crate::profile::timed(crate::profile::Phase::Bracketing, || self.end_of_branch(lo, hi, search)),
-            };
+            return self.locate_and_leave(width, c);
         }
-        self.bracketing = false;
-        let search = Search { trials: p.trials + 1, lambdas: p.lambdas, h_hi: p.width, tolerance: p.tolerance, tangent: p.tangent };
+        search.trials += 1;
         crate::profile::timed(crate::profile::Phase::Bracketing, || self.end_of_branch(None, c, search))
     }
 
@@ -563,8 +560,7 @@ impl Runner<'_> {
     /// said its step was long), it is followed and the snapped state dropped:
     /// a run never leaves a branch because a step was large.
     fn reclose(&mut self, hi: &Candidate, search: &Search) -> crate::error::Result<Reclosed> {
-        let h_lo = search.lambdas.last().map_or(0.0, |p| p.0);
-        let h = search.h_hi - h_lo;
+        let h = search.width();
         self.out.log(&format!("  the end is the d-cone: its bracket ({:.3e} of the control, to {:e}) closed again to fc_tolerance = {:e}", h, search.tolerance, self.spec.fc_tolerance));
         // (its trials converge Newton-Raphson from the prediction first, as any bracket's)
         self.bracketing = true;

@@ -96,7 +96,6 @@ impl<'o> Runner<'o> {
     /// Writes the checkpoint (and the outputs derived from it), with the time so far.
     pub fn checkpoint(&mut self) -> crate::error::Result<()> {
         self.state.pending_end = None;
-        self.state.seconds = self.seconds_before + self.started.elapsed().as_secs_f64();
         // the check's factor at the current state goes on to the next step
         // (its first Newton step, and the symbolic analysis); its vertex
         // order goes into the checkpoint, so that a resumed run factorizes
@@ -109,7 +108,7 @@ impl<'o> Runner<'o> {
         if !kept {
             *self.settings.factor.borrow_mut() = None;
         }
-        self.out.checkpoint(&self.state)
+        self.save_state()
     }
 
     /// Writes the state as it is (the time so far updated), the factor and
@@ -707,26 +706,29 @@ impl<'o> Runner<'o> {
                         }
                     }
                     self.out.log(&format!("step {h:.4e} from F = {} z = {}: {}; locating where the branch ends", self.state.here.force, self.state.here.z, c.verdict.key()));
-                    self.bracketing = true;
-                    let crossing = self.crossing_tolerance();
-                    let located = crate::profile::timed(crate::profile::Phase::Bracketing, || self.locate(h, c, crossing));
-                    self.bracketing = false;
-                    match located {
-                        super::instability::Located::Continues(c, events) => {
-                            // the branch goes on, curved at this step size
-                            self.state.h = (0.5 * h).max(min_step);
-                            let h_done = h;
-                            for e in events {
-                                self.state.events.push(e);
-                            }
-                            self.continued(h_done, c)?;
-                        }
-                        super::instability::Located::End(lo, hi, search) => crate::profile::timed(crate::profile::Phase::Bracketing, || self.end_of_branch(lo, hi, search))?,
-                    }
+                    self.locate_and_leave(h, c)?;
                 }
             }
         }
         Ok(())
+    }
+
+    /// The step `h` from the current point failed (`c`): locates where the
+    /// branch ends, and leaves the end; or, where the branch goes on
+    /// (curved at this step size), follows it with the step halved.
+    pub(super) fn locate_and_leave(&mut self, h: f64, c: Candidate) -> crate::error::Result<()> {
+        self.bracketing = true;
+        let crossing = self.crossing_tolerance();
+        let located = crate::profile::timed(crate::profile::Phase::Bracketing, || self.locate(h, c, crossing));
+        self.bracketing = false;
+        match located {
+            super::instability::Located::Continues(c, events) => {
+                self.state.h = (0.5 * h).max(self.spec.min_step());
+                self.state.events.extend(events);
+                self.continued(h, c)
+            }
+            super::instability::Located::End(lo, hi, search) => crate::profile::timed(crate::profile::Phase::Bracketing, || self.end_of_branch(lo, hi, search)),
+        }
     }
 
     /// Accepts a step that followed the branch; under displacement and

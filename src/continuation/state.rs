@@ -102,15 +102,8 @@ pub struct RunState {
 /// The bracket of a located end, as seen from its last state on the branch.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct PendingEnd {
-    /// From the current point to the bracket's far end, in the control.
-    pub width: f64,
-    /// lambda_min along the branch (h from the current point; NaN unknown).
-    #[serde(with = "crate::io::nan_as_null_pairs")]
-    pub lambdas: Vec<(f64, f64)>,
-    pub trials: usize,
-    pub tolerance: f64,
-    /// The branch's tangent where the failed step started.
-    pub tangent: Option<Vec<f64>>,
+    /// Its trials, h measured from the current point (`Search::rebased`).
+    pub search: super::instability::Search,
     /// The step size the run goes on with once the end is left.
     pub h: f64,
     /// The verdict of the trial at the far end (`Verdict::key`).
