@@ -16,7 +16,11 @@ pub struct BenchEvalReport {
     pub threads: usize,
     pub repeat: usize,
     pub energy_gradient_ms: f64,
+    /// The Hessian-vector product repeated at one state (what an inner CG
+    /// or a Lanczos run does: the terms keep the state's parts), and the
+    /// first product at a new state (which computes them).
     pub hvp_ms: f64,
+    pub hvp_new_state_ms: f64,
     pub energy_ms: f64,
     /// Sheet-sheet pairs within the cutoff at this configuration.
     pub n_contacts: usize,
@@ -68,6 +72,13 @@ pub fn run_eval(a: BenchEvalArgs) -> anyhow::Result<()> {
         std::hint::black_box(model.energy_gradient(&x, &mut g));
     });
     let hvp_ms = time_ms(a.repeat, || model.hvp(&x, &v, &mut out));
+    // two states taken in turn, so that each product is at a new one
+    let x_other: Vec<f64> = x.iter().zip(&v).map(|(p, d)| p + 1e-9 * d).collect();
+    let mut turn = false;
+    let hvp_new_state_ms = time_ms(a.repeat, || {
+        turn = !turn;
+        model.hvp(if turn { &x_other } else { &x }, &v, &mut out)
+    });
     let energy_ms = time_ms(a.repeat, || {
         std::hint::black_box(model.energy(&x));
     });
@@ -122,6 +133,7 @@ pub fn run_eval(a: BenchEvalArgs) -> anyhow::Result<()> {
         repeat: a.repeat,
         energy_gradient_ms,
         hvp_ms,
+        hvp_new_state_ms,
         energy_ms,
         n_contacts,
         terms_ms,
@@ -138,8 +150,8 @@ pub fn run_eval(a: BenchEvalArgs) -> anyhow::Result<()> {
         println!("{}", serde_json::to_string(&r)?);
     } else {
         println!(
-            "{} vertices, {} threads, {} contacts: energy+gradient {:.3} ms, hvp {:.3} ms, energy {:.3} ms (medians of {})",
-            r.n_vertices, r.threads, r.n_contacts, r.energy_gradient_ms, r.hvp_ms, r.energy_ms, r.repeat
+            "{} vertices, {} threads, {} contacts: energy+gradient {:.3} ms, hvp {:.3} ms ({:.3} ms at a new state), energy {:.3} ms (medians of {})",
+            r.n_vertices, r.threads, r.n_contacts, r.energy_gradient_ms, r.hvp_ms, r.hvp_new_state_ms, r.energy_ms, r.repeat
         );
         let parts: Vec<String> = r.terms_ms.iter().map(|(k, v)| format!("{k} {v:.3} ms")).collect();
         println!("energy+gradient per term: {}", parts.join(", "));

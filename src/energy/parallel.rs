@@ -30,9 +30,14 @@ pub fn per_vertex(grad: &mut [f64], f: impl Fn(usize) -> (f64, [f64; 3]) + Sync)
             for (k, g) in gs.chunks_exact_mut(3).enumerate() {
                 let (ei, gi) = f(c * CHUNK + k);
                 e += ei;
-                g[0] += gi[0];
-                g[1] += gi[1];
-                g[2] += gi[2];
+                // the contact terms' shares are zero at most vertices: no
+                // read-modify-write of the gradient there (adding zero
+                // changes nothing but the sign of a zero)
+                if gi != [0.0; 3] {
+                    g[0] += gi[0];
+                    g[1] += gi[1];
+                    g[2] += gi[2];
+                }
             }
             e
         })
@@ -45,9 +50,11 @@ pub fn per_vertex_add(out: &mut [f64], f: impl Fn(usize) -> [f64; 3] + Sync) {
     out.par_chunks_mut(3 * CHUNK).enumerate().for_each(|(c, os)| {
         for (k, o) in os.chunks_exact_mut(3).enumerate() {
             let v = f(c * CHUNK + k);
-            o[0] += v[0];
-            o[1] += v[1];
-            o[2] += v[2];
+            if v != [0.0; 3] {
+                o[0] += v[0];
+                o[1] += v[1];
+                o[2] += v[2];
+            }
         }
     });
 }

@@ -9,17 +9,22 @@ use super::parallel;
 use super::{push_block, BlockSink, Term, TermKind};
 use crate::geometry::radial::{harmonic, PairDerivs};
 use crate::geometry::vec3::at;
+use rayon::prelude::*;
+use std::sync::Mutex;
 
 pub struct Stretch {
     pub k: f64,
     bonds: Vec<[usize; 2]>,
     rest: Vec<f64>,
     coloring: Coloring,
+    /// The state of the last Hessian-vector product and, per bond, its
+    /// block's `d1` and `c` there (kept while products repeat at one state).
+    linearization: Mutex<(Vec<f64>, Vec<[f64; 2]>)>,
 }
 
 impl Stretch {
     pub fn new(n_vertices: usize, bonds: &[[usize; 2]], rest: &[f64], k: f64) -> Self {
-        Stretch { k, bonds: bonds.to_vec(), rest: rest.to_vec(), coloring: Coloring::new(n_vertices, bonds) }
+        Stretch { k, bonds: bonds.to_vec(), rest: rest.to_vec(), coloring: Coloring::new(n_vertices, bonds), linearization: Mutex::new((Vec::new(), Vec::new())) }
     }
 
     #[inline(always)]
@@ -52,11 +57,29 @@ impl Term for Stretch {
     }
 
     fn hvp(&self, x: &[f64], v: &[f64], out: &mut [f64]) {
+        // NOTE: the blocks' coefficients are kept per state, so that a
+        // repeated product costs no square root or division
+        let mut guard = self.linearization.lock().expect("stretch linearization");
+        let (state, coef) = &mut *guard;
+        if state.as_slice() != x {
+            state.clear();
+            state.extend_from_slice(x);
+            coef.resize(self.bonds.len(), [0.0; 2]);
+            coef.par_chunks_mut(parallel::CHUNK).enumerate().for_each(|(c, chunk)| {
+                for (k, slot) in chunk.iter_mut().enumerate() {
+                    let p = self.bond(x, c * parallel::CHUNK + k).1;
+                    *slot = [p.d1, p.c];
+                }
+            });
+        }
+        let coef = &*coef;
         self.coloring.scatter(out, |b, sink| {
-            let (d, p) = self.bond(x, b);
             let [i, j] = self.bonds[b];
+            let (p, q) = (at(x, i), at(x, j));
+            let d = [p[0] - q[0], p[1] - q[1], p[2] - q[2]];
+            let [d1, c] = coef[b];
             let (vi, vj) = (at(v, i), at(v, j));
-            let hv = p.block_times(d, [vi[0] - vj[0], vi[1] - vj[1], vi[2] - vj[2]]);
+            let hv = PairDerivs { e: 0.0, d1, c }.block_times(d, [vi[0] - vj[0], vi[1] - vj[1], vi[2] - vj[2]]);
             sink.add(i, hv);
             sink.add(j, [-hv[0], -hv[1], -hv[2]]);
             0.0
@@ -82,5 +105,48 @@ impl Term for Stretch {
             push_block(out, i, j, &neg);
             push_block(out, j, i, &neg);
         });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::disk::lattice_disk;
+    use crate::rng::SplitMix64;
+
+    /// `H v` from the term's own Hessian blocks.
+    fn blocks_times(s: &Stretch, x: &[f64], v: &[f64]) -> Vec<f64> {
+        let mut blocks: Vec<crate::energy::Block> = Vec::new();
+        s.hessian_blocks(x, &mut blocks);
+        let mut out = vec![0.0; x.len()];
+        for b in &blocks {
+            let (r, c) = (b.row as usize, b.col as usize);
+            for a in 0..3 {
+                out[3 * r + a] += (0..3).map(|k| b.m[a][k] * v[3 * c + k]).sum::<f64>();
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn the_kept_coefficients_follow_the_state() {
+        let disk = lattice_disk(5.0, 1.0);
+        let t = disk.topology();
+        let rest = vec![1.0; t.bonds.len()];
+        let s = Stretch::new(disk.sites.len(), &t.bonds, &rest, 5.7e5);
+        let mut rng = SplitMix64::new(5);
+        let flat: Vec<f64> = disk.sites.iter().flat_map(|p| [p[0], p[1], 0.0]).collect();
+        let x1: Vec<f64> = flat.iter().map(|c| c + 0.2 * rng.uniform_pm1()).collect();
+        let x2: Vec<f64> = flat.iter().map(|c| c + 0.2 * rng.uniform_pm1()).collect();
+        for x in [&x1, &x1, &x2, &x1] {
+            let v: Vec<f64> = (0..x.len()).map(|_| rng.uniform_pm1()).collect();
+            let mut h = vec![0.0; x.len()];
+            s.hvp(x, &v, &mut h);
+            let h_ref = blocks_times(&s, x, &v);
+            let scale = h_ref.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            for (a, b) in h.iter().zip(&h_ref) {
+                assert!((a - b).abs() < 1e-12 * scale, "{a} against {b}");
+            }
+        }
     }
 }

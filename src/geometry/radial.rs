@@ -39,8 +39,9 @@ impl PairDerivs {
 #[inline(always)]
 pub fn harmonic(r2: f64, k: f64, r0: f64) -> PairDerivs {
     let r = r2.sqrt();
-    let d1 = k * (r - r0) / r;
-    PairDerivs { e: 0.5 * k * (r - r0) * (r - r0), d1, c: (k - d1) / r2 }
+    let inv = 1.0 / r;
+    // c = (k - d1) / r^2 = k r0 / r^3: one division for both
+    PairDerivs { e: 0.5 * k * (r - r0) * (r - r0), d1: k * (r - r0) * inv, c: k * r0 * inv * inv * inv }
 }
 
 /// The WCA potential: Lennard-Jones truncated at `2^(1/6) sigma` and shifted to
