@@ -17,9 +17,9 @@ pub struct BenchEvalReport {
     pub repeat: usize,
     pub energy_gradient_ms: f64,
     /// The Hessian-vector product repeated at one state (what an inner CG
-    /// or a Lanczos run does: the terms keep the state's parts), and the
-    /// first product at a new state (which computes them).
+    /// or a Lanczos run does: the terms keep the state's parts).
     pub hvp_ms: f64,
+    /// The first Hessian-vector product at a new state (which computes them).
     pub hvp_new_state_ms: f64,
     pub energy_ms: f64,
     /// Sheet-sheet pairs within the cutoff at this configuration.

@@ -10,9 +10,11 @@
 //! gradient goes back the same way: `dE/dn_t` summed over the triangle's
 //! hinges, projected to `dE/da_t` (`a_t` the unnormalised normal), and
 //! `d(a_t . g)/dx_a = (x_b - x_c) x g` (cyclic) per corner, added straight
-//! into the gradient in colour classes ([`Coloring`]). The passes
-//! are written over [`Real`], so the Hessian-vector product is the same code on
-//! dual numbers (exact). The assembled Hessian uses the per-hinge kernel.
+//! into the gradient in colour classes ([`Coloring`]). The passes are
+//! written over [`Real`]; on dual numbers they give the exact
+//! Hessian-vector product ([`Bend::hvp_dual`]), which the tests compare with
+//! [`Term::hvp`]: their tangent written out in f64 on the state's parts kept
+//! in a [`Linearization`]. The assembled Hessian uses the per-hinge kernel.
 use super::coloring::Coloring;
 use super::parallel;
 use super::{push_block, BlockSink, Term, TermKind};
@@ -23,7 +25,8 @@ use std::collections::HashMap;
 use std::sync::Mutex;
 
 pub struct Bend {
-    pub j: f64,
+    /// Fixed at construction: the kept linearization holds it.
+    j: f64,
     pub hinges: Vec<[usize; 4]>,
     /// Triangles in the vertex order that defines their normal.
     tris: Vec<[u32; 3]>,
@@ -247,11 +250,14 @@ impl Term for Bend {
 
     /// NOTE: the tangent of the gradient's passes written out in f64, on
     /// the state's parts kept in a [`Linearization`]: a repeated product
-    /// costs no square root or division (2.8x the dual-number pass,
-    /// [`Bend::hvp_dual`], which the tests compare it with).
+    /// costs no square root or division (2.3x faster than the dual-number
+    /// pass, [`Bend::hvp_dual`], which the tests compare it with, at R = 290.7).
     fn hvp(&self, x: &[f64], v: &[f64], out: &mut [f64]) {
-        let mut guard = self.linearization.lock().expect("bend linearization");
-        let lin = &mut *guard;
+        // (a product while another holds the kept parts, as from a nested
+        // parallel loop, computes its own rather than wait for the lock)
+        let mut own = Linearization::default();
+        let mut guard = self.linearization.try_lock().ok();
+        let lin = guard.as_deref_mut().unwrap_or(&mut own);
         if lin.x != x {
             lin.x.clear();
             lin.x.extend_from_slice(x);
@@ -403,10 +409,14 @@ mod tests {
         // parts must follow the state, not the first one seen
         let x1: Vec<f64> = flat.iter().map(|c| c + 0.3 * rng.uniform_pm1()).collect();
         let x2: Vec<f64> = flat.iter().map(|c| c + 0.3 * rng.uniform_pm1()).collect();
-        for x in [&x1, &x1, &x2, &x1, &x2] {
+        for (k, x) in [&x1, &x1, &x2, &x1, &x2].into_iter().enumerate() {
             let v: Vec<f64> = (0..x.len()).map(|_| rng.uniform_pm1()).collect();
             let (mut h, mut h_ref) = (vec![0.0; x.len()], vec![0.0; x.len()]);
+            // the last product while the kept parts are held elsewhere (a
+            // nested parallel loop): computed apart, not waited for
+            let held = (k == 4).then(|| bend.linearization.lock().unwrap());
             bend.hvp(x, &v, &mut h);
+            drop(held);
             bend.hvp_dual(x, &v, &mut h_ref);
             let scale = h_ref.iter().fold(0.0f64, |m, v| m.max(v.abs()));
             assert!(scale > 1.0);

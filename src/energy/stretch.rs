@@ -13,7 +13,8 @@ use rayon::prelude::*;
 use std::sync::Mutex;
 
 pub struct Stretch {
-    pub k: f64,
+    /// Fixed at construction: the kept coefficients hold it.
+    k: f64,
     bonds: Vec<[usize; 2]>,
     rest: Vec<f64>,
     coloring: Coloring,
@@ -59,8 +60,10 @@ impl Term for Stretch {
     fn hvp(&self, x: &[f64], v: &[f64], out: &mut [f64]) {
         // NOTE: the blocks' coefficients are kept per state, so that a
         // repeated product costs no square root or division
-        let mut guard = self.linearization.lock().expect("stretch linearization");
-        let (state, coef) = &mut *guard;
+        // (a product while another holds them computes its own, see Bend's)
+        let mut own = (Vec::new(), Vec::new());
+        let mut guard = self.linearization.try_lock().ok();
+        let (state, coef) = guard.as_deref_mut().unwrap_or(&mut own);
         if state.as_slice() != x {
             state.clear();
             state.extend_from_slice(x);
