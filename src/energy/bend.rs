@@ -16,6 +16,7 @@
 //! [`Term::hvp`]: their tangent written out in f64 on the state's parts kept
 //! in a [`Linearization`]. The assembled Hessian uses the per-hinge kernel.
 use super::coloring::Coloring;
+use super::kept::KeptAt;
 use super::parallel;
 use super::{push_block, BlockSink, Term, TermKind};
 use crate::geometry::vec3::{add, at, cross, dot, scale, sub};
@@ -44,7 +45,7 @@ pub struct Bend {
     scratch_dual: Mutex<Vec<([Dual<f64>; 3], Dual<f64>)>>,
     /// The Hessian-vector product's state-dependent parts, kept while
     /// products repeat at one state (an inner CG, a Lanczos run).
-    linearization: Mutex<Linearization>,
+    linearization: KeptAt<Linearization>,
 }
 
 /// What [`Term::hvp`] needs of the state alone, computed once per state:
@@ -52,9 +53,6 @@ pub struct Bend {
 /// `gsum_t = dE/dn_t / J`; and the tangent normals of the current product.
 #[derive(Default)]
 struct Linearization {
-    /// The state these are of (compared in full: a product at any other
-    /// state recomputes them).
-    x: Vec<f64>,
     nrm: Vec<([f64; 3], f64)>,
     g: Vec<[f64; 6]>,
     /// Per triangle `d n_t` along the product's direction and `q_t = (n_t . d a_t) / |a_t|`.
@@ -122,7 +120,7 @@ impl Bend {
         }
         let coloring = Coloring::new(n_vertices, &tris);
         let tris = tris.iter().map(|t| t.map(|v| v as u32)).collect();
-        Bend { j, hinges, tris, hinge_tris, partners, coloring, scratch: Mutex::new(Vec::new()), scratch_dual: Mutex::new(Vec::new()), linearization: Mutex::new(Linearization::default()) }
+        Bend { j, hinges, tris, hinge_tris, partners, coloring, scratch: Mutex::new(Vec::new()), scratch_dual: Mutex::new(Vec::new()), linearization: KeptAt::default() }
     }
 
     /// Pass 1: each triangle's unit normal and `1 / |a_t|`.
@@ -152,7 +150,20 @@ impl Bend {
     #[inline(always)]
     fn tri_gradient_parts<T: Real>(&self, nrm: &[([T; 3], T)], t: usize) -> ([T; 3], [T; 3], T) {
         let (n, inv) = nrm[t];
-        let mut gsum = [T::cst(0.0); 3];
+        let (gsum, count) = self.partner_sum(t, |u| nrm[u].0);
+        // dE/dn = J gsum; dE/da = J inv (gsum - (n . gsum) n); the hinges'
+        // sum of s n . m is -n . gsum
+        let ng = dot(n, gsum);
+        let f = inv * self.j;
+        let g = [(gsum[0] - ng * n[0]) * f, (gsum[1] - ng * n[1]) * f, (gsum[2] - ng * n[2]) * f];
+        (g, gsum, (T::cst(count) + ng) * (0.5 * self.j))
+    }
+
+    /// `-sum over t's hinge partners u of s m(u)`, and their count: `gsum_t`
+    /// for `m` the normals, its tangent for `m` the tangent normals.
+    #[inline(always)]
+    fn partner_sum<T: Real>(&self, t: usize, m: impl Fn(usize) -> [T; 3]) -> ([T; 3], f64) {
+        let mut sum = [T::cst(0.0); 3];
         let mut count = 0.0;
         for &p in &self.partners[t] {
             if p == NONE {
@@ -160,18 +171,13 @@ impl Bend {
             }
             // branch-free: the sign's bit is data, not control flow
             let sign = 1.0 - 2.0 * (p >> 31) as f64;
-            let m = nrm[(p & !NEGATIVE) as usize].0;
+            let mu = m((p & !NEGATIVE) as usize);
             count += 1.0;
             for a in 0..3 {
-                gsum[a] -= m[a] * sign;
+                sum[a] -= mu[a] * sign;
             }
         }
-        // dE/dn = J gsum; dE/da = J inv (gsum - (n . gsum) n); the hinges'
-        // sum of s n . m is -n . gsum
-        let ng = dot(n, gsum);
-        let f = inv * self.j;
-        let g = [(gsum[0] - ng * n[0]) * f, (gsum[1] - ng * n[1]) * f, (gsum[2] - ng * n[2]) * f];
-        (g, gsum, (T::cst(count) + ng) * (0.5 * self.j))
+        (sum, count)
     }
 
     /// Pass 3, for one triangle `(a, b, c)`: `d(a_t . g)/dx_a = (x_b - x_c) x g`
@@ -217,6 +223,51 @@ impl Bend {
         let mut nrm = self.scratch_dual.lock().expect("bend scratch");
         self.scatter(&pos, &mut nrm, out, |c: Dual<f64>| c.eps);
     }
+
+    /// [`Term::hvp`] on the parts kept at `x`.
+    fn hvp_kept(&self, lin: &mut Linearization, x: &[f64], v: &[f64], out: &mut [f64]) {
+        // pass 1: d n_t = (d a_t - (n_t . d a_t) n_t) / |a_t|
+        let nrm = &lin.nrm;
+        lin.dn.resize(self.tris.len(), ([0.0; 3], 0.0));
+        lin.dn.par_chunks_mut(parallel::CHUNK).enumerate().for_each(|(c, chunk)| {
+            for (k, slot) in chunk.iter_mut().enumerate() {
+                let t = c * parallel::CHUNK + k;
+                let tri = &self.tris[t];
+                let (ia, ib, ic) = (tri[0] as usize, tri[1] as usize, tri[2] as usize);
+                let (a, b, cc) = (at(x, ia), at(x, ib), at(x, ic));
+                let (va, vb, vc) = (at(v, ia), at(v, ib), at(v, ic));
+                let da = add(cross(sub(vb, va), sub(cc, a)), cross(sub(b, a), sub(vc, va)));
+                let (n, inv) = nrm[t];
+                let q = inv * dot(n, da);
+                *slot = ([inv * da[0] - q * n[0], inv * da[1] - q * n[1], inv * da[2] - q * n[2]], q);
+            }
+        });
+        // passes 2 and 3: d g_t, then the corners' d((x_b - x_c) x g_t)
+        let (g, dn) = (&lin.g, &lin.dn);
+        self.coloring.scatter(out, |t, sink| {
+            let (n, inv) = nrm[t];
+            let (dnt, q) = dn[t];
+            let gt = &g[t];
+            let (gv, gsum) = ([gt[0], gt[1], gt[2]], [gt[3], gt[4], gt[5]]);
+            let (dgsum, _) = self.partner_sum(t, |u| dn[u].0);
+            // g = f (gsum - ng n), f = J / |a|: d f = -q f, and
+            // d g = -q g + f (d gsum - d(ng) n - ng d n)
+            let ng = dot(n, gsum);
+            let dng = dot(dnt, gsum) + dot(n, dgsum);
+            let f = inv * self.j;
+            let dg: [f64; 3] = std::array::from_fn(|a| -q * gv[a] + f * (dgsum[a] - dng * n[a] - ng * dnt[a]));
+            let tri = &self.tris[t];
+            let (ia, ib, ic) = (tri[0] as usize, tri[1] as usize, tri[2] as usize);
+            let (a, b, c) = (at(x, ia), at(x, ib), at(x, ic));
+            let (va, vb, vc) = (at(v, ia), at(v, ib), at(v, ic));
+            let da = add(cross(sub(b, c), dg), cross(sub(vb, vc), gv));
+            let db = add(cross(sub(c, a), dg), cross(sub(vc, va), gv));
+            sink.add(ia, da);
+            sink.add(ib, db);
+            sink.add(ic, [-(da[0] + db[0]), -(da[1] + db[1]), -(da[2] + db[2])]);
+            0.0
+        });
+    }
 }
 
 impl Term for Bend {
@@ -253,14 +304,7 @@ impl Term for Bend {
     /// costs no square root or division (2.3x faster than the dual-number
     /// pass, [`Bend::hvp_dual`], which the tests compare it with, at R = 290.7).
     fn hvp(&self, x: &[f64], v: &[f64], out: &mut [f64]) {
-        // (a product while another holds the kept parts, as from a nested
-        // parallel loop, computes its own rather than wait for the lock)
-        let mut own = Linearization::default();
-        let mut guard = self.linearization.try_lock().ok();
-        let lin = guard.as_deref_mut().unwrap_or(&mut own);
-        if lin.x != x {
-            lin.x.clear();
-            lin.x.extend_from_slice(x);
+        let refresh = |lin: &mut Linearization| {
             self.normals(&|i| at(x, i), &mut lin.nrm);
             let nrm = &lin.nrm;
             lin.g.resize(self.tris.len(), [0.0; 6]);
@@ -270,58 +314,8 @@ impl Term for Bend {
                     *slot = [g[0], g[1], g[2], gsum[0], gsum[1], gsum[2]];
                 }
             });
-        }
-        // pass 1: d n_t = (d a_t - (n_t . d a_t) n_t) / |a_t|
-        let nrm = &lin.nrm;
-        lin.dn.resize(self.tris.len(), ([0.0; 3], 0.0));
-        lin.dn.par_chunks_mut(parallel::CHUNK).enumerate().for_each(|(c, chunk)| {
-            for (k, slot) in chunk.iter_mut().enumerate() {
-                let t = c * parallel::CHUNK + k;
-                let tri = &self.tris[t];
-                let (ia, ib, ic) = (tri[0] as usize, tri[1] as usize, tri[2] as usize);
-                let (a, b, cc) = (at(x, ia), at(x, ib), at(x, ic));
-                let (va, vb, vc) = (at(v, ia), at(v, ib), at(v, ic));
-                let da = add(cross(sub(vb, va), sub(cc, a)), cross(sub(b, a), sub(vc, va)));
-                let (n, inv) = nrm[t];
-                let q = inv * dot(n, da);
-                *slot = ([inv * da[0] - q * n[0], inv * da[1] - q * n[1], inv * da[2] - q * n[2]], q);
-            }
-        });
-        // passes 2 and 3: d g_t, then the corners' d((x_b - x_c) x g_t)
-        let (g, dn) = (&lin.g, &lin.dn);
-        self.coloring.scatter(out, |t, sink| {
-            let (n, inv) = nrm[t];
-            let (dnt, q) = dn[t];
-            let gt = &g[t];
-            let (gv, gsum) = ([gt[0], gt[1], gt[2]], [gt[3], gt[4], gt[5]]);
-            let mut dgsum = [0.0f64; 3];
-            for &p in &self.partners[t] {
-                if p == NONE {
-                    continue;
-                }
-                let sign = 1.0 - 2.0 * (p >> 31) as f64;
-                let m = dn[(p & !NEGATIVE) as usize].0;
-                for a in 0..3 {
-                    dgsum[a] -= m[a] * sign;
-                }
-            }
-            // g = f (gsum - ng n), f = J / |a|: d f = -q f, and
-            // d g = -q g + f (d gsum - d(ng) n - ng d n)
-            let ng = dot(n, gsum);
-            let dng = dot(dnt, gsum) + dot(n, dgsum);
-            let f = inv * self.j;
-            let dg: [f64; 3] = std::array::from_fn(|a| -q * gv[a] + f * (dgsum[a] - dng * n[a] - ng * dnt[a]));
-            let tri = &self.tris[t];
-            let (ia, ib, ic) = (tri[0] as usize, tri[1] as usize, tri[2] as usize);
-            let (a, b, c) = (at(x, ia), at(x, ib), at(x, ic));
-            let (va, vb, vc) = (at(v, ia), at(v, ib), at(v, ic));
-            let da = add(cross(sub(b, c), dg), cross(sub(vb, vc), gv));
-            let db = add(cross(sub(c, a), dg), cross(sub(vc, va), gv));
-            sink.add(ia, da);
-            sink.add(ib, db);
-            sink.add(ic, [-(da[0] + db[0]), -(da[1] + db[1]), -(da[2] + db[2])]);
-            0.0
-        });
+        };
+        self.linearization.with(x, refresh, |lin| self.hvp_kept(lin, x, v, out));
     }
 
     fn hessian_blocks(&self, x: &[f64], out: &mut dyn BlockSink) {
@@ -414,7 +408,7 @@ mod tests {
             let (mut h, mut h_ref) = (vec![0.0; x.len()], vec![0.0; x.len()]);
             // the last product while the kept parts are held elsewhere (a
             // nested parallel loop): computed apart, not waited for
-            let held = (k == 4).then(|| bend.linearization.lock().unwrap());
+            let held = (k == 4).then(|| bend.linearization.hold());
             bend.hvp(x, &v, &mut h);
             drop(held);
             bend.hvp_dual(x, &v, &mut h_ref);

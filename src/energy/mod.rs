@@ -9,6 +9,7 @@ pub mod coloring;
 pub mod hessian;
 pub mod hole;
 pub mod hole_smooth;
+pub mod kept;
 pub mod load;
 pub mod parallel;
 pub mod self_avoid;

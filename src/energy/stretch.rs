@@ -9,8 +9,8 @@ use super::parallel;
 use super::{push_block, BlockSink, Term, TermKind};
 use crate::geometry::radial::{harmonic, PairDerivs};
 use crate::geometry::vec3::at;
+use super::kept::KeptAt;
 use rayon::prelude::*;
-use std::sync::Mutex;
 
 pub struct Stretch {
     /// Fixed at construction: the kept coefficients hold it.
@@ -18,21 +18,26 @@ pub struct Stretch {
     bonds: Vec<[usize; 2]>,
     rest: Vec<f64>,
     coloring: Coloring,
-    /// The state of the last Hessian-vector product and, per bond, its
-    /// block's `d1` and `c` there (kept while products repeat at one state).
-    linearization: Mutex<(Vec<f64>, Vec<[f64; 2]>)>,
+    /// Per bond, its block's `d1` and `c` at the last product's state.
+    linearization: KeptAt<Vec<[f64; 2]>>,
 }
 
 impl Stretch {
     pub fn new(n_vertices: usize, bonds: &[[usize; 2]], rest: &[f64], k: f64) -> Self {
-        Stretch { k, bonds: bonds.to_vec(), rest: rest.to_vec(), coloring: Coloring::new(n_vertices, bonds), linearization: Mutex::new((Vec::new(), Vec::new())) }
+        Stretch { k, bonds: bonds.to_vec(), rest: rest.to_vec(), coloring: Coloring::new(n_vertices, bonds), linearization: KeptAt::default() }
+    }
+
+    /// `x_i - x_j` of bond `b`.
+    #[inline(always)]
+    fn separation(&self, x: &[f64], b: usize) -> [f64; 3] {
+        let [i, j] = self.bonds[b];
+        let (p, q) = (at(x, i), at(x, j));
+        [p[0] - q[0], p[1] - q[1], p[2] - q[2]]
     }
 
     #[inline(always)]
     fn bond(&self, x: &[f64], b: usize) -> ([f64; 3], PairDerivs) {
-        let [i, j] = self.bonds[b];
-        let (p, q) = (at(x, i), at(x, j));
-        let d = [p[0] - q[0], p[1] - q[1], p[2] - q[2]];
+        let d = self.separation(x, b);
         (d, harmonic(d[0] * d[0] + d[1] * d[1] + d[2] * d[2], self.k, self.rest[b]))
     }
 }
@@ -60,13 +65,7 @@ impl Term for Stretch {
     fn hvp(&self, x: &[f64], v: &[f64], out: &mut [f64]) {
         // NOTE: the blocks' coefficients are kept per state, so that a
         // repeated product costs no square root or division
-        // (a product while another holds them computes its own, see Bend's)
-        let mut own = (Vec::new(), Vec::new());
-        let mut guard = self.linearization.try_lock().ok();
-        let (state, coef) = guard.as_deref_mut().unwrap_or(&mut own);
-        if state.as_slice() != x {
-            state.clear();
-            state.extend_from_slice(x);
+        let refresh = |coef: &mut Vec<[f64; 2]>| {
             coef.resize(self.bonds.len(), [0.0; 2]);
             coef.par_chunks_mut(parallel::CHUNK).enumerate().for_each(|(c, chunk)| {
                 for (k, slot) in chunk.iter_mut().enumerate() {
@@ -74,18 +73,17 @@ impl Term for Stretch {
                     *slot = [p.d1, p.c];
                 }
             });
-        }
-        let coef = &*coef;
-        self.coloring.scatter(out, |b, sink| {
-            let [i, j] = self.bonds[b];
-            let (p, q) = (at(x, i), at(x, j));
-            let d = [p[0] - q[0], p[1] - q[1], p[2] - q[2]];
-            let [d1, c] = coef[b];
-            let (vi, vj) = (at(v, i), at(v, j));
-            let hv = PairDerivs { e: 0.0, d1, c }.block_times(d, [vi[0] - vj[0], vi[1] - vj[1], vi[2] - vj[2]]);
-            sink.add(i, hv);
-            sink.add(j, [-hv[0], -hv[1], -hv[2]]);
-            0.0
+        };
+        self.linearization.with(x, refresh, |coef| {
+            self.coloring.scatter(out, |b, sink| {
+                let [i, j] = self.bonds[b];
+                let [d1, c] = coef[b];
+                let (vi, vj) = (at(v, i), at(v, j));
+                let hv = PairDerivs { e: 0.0, d1, c }.block_times(self.separation(x, b), [vi[0] - vj[0], vi[1] - vj[1], vi[2] - vj[2]]);
+                sink.add(i, hv);
+                sink.add(j, [-hv[0], -hv[1], -hv[2]]);
+                0.0
+            });
         });
     }
 
