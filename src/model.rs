@@ -27,7 +27,7 @@ pub struct Model {
 }
 
 /// Energies per term at one configuration.
-#[derive(Clone, Debug, Default, Serialize, PartialEq)]
+#[derive(Clone, Debug, Default, Serialize, serde::Deserialize, PartialEq)]
 pub struct Energies {
     pub stretch: f64,
     pub bend: f64,

@@ -50,6 +50,25 @@ pub struct Cholesky {
     /// Hessian indefinite, a saddle confirmed from its `L D L^T`
     /// ([`crate::stability::analyze_reusing`]): the next tries `L D L^T` first.
     pub check_indefinite: bool,
+    /// What the values are a factorization of ([`Made`]); None after a failed one.
+    made: Option<Made>,
+}
+
+/// What a successful factorization factorized: the state, the shift, the
+/// kind, and a fingerprint of the matrix (pattern and values), so that a
+/// resumed run can rebuild the identical factor ([`Cholesky::rebuild`]).
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize, PartialEq)]
+pub struct Made {
+    pub x: Vec<f64>,
+    pub shift: f64,
+    pub ldlt: bool,
+    pub matrix: u64,
+}
+
+/// Fingerprint of a sparse matrix's pattern and values.
+fn matrix_fingerprint(h: &SparseColMat<u32, f64>) -> u64 {
+    let s = h.symbolic();
+    fnv(s.col_ptr().iter().chain(s.row_idx()).map(|&i| i as u64).chain(h.val().iter().map(|v| v.to_bits())))
 }
 
 /// Fingerprints of a state's bits and of a free-coordinate mask (to
@@ -146,8 +165,28 @@ impl Cholesky {
         }
         if self.ok {
             self.shift = shift;
+            // (the fingerprint of the matrix as factorized, its shift restored)
+            self.made = Some(Made { x: x.to_vec(), shift, ldlt, matrix: matrix_fingerprint(h) });
+        } else {
+            self.made = None;
         }
         self.ok
+    }
+
+    /// What the values are a factorization of (None: no successful one).
+    pub fn made(&self) -> Option<&Made> {
+        self.made.as_ref()
+    }
+
+    /// The factor `made` describes, of `h` (the matrix at `made.x`), in the
+    /// vertex order `order`: None where `h` is not the matrix it was
+    /// (its fingerprint differs) or the factorization fails.
+    pub fn rebuild(made: &Made, h: &mut SparseColMat<u32, f64>, order: Vec<u32>) -> Option<Cholesky> {
+        if matrix_fingerprint(h) != made.matrix {
+            return None;
+        }
+        let mut c = Cholesky::with_order(order);
+        c.factor_as(h, made.shift, &made.x, made.ldlt).then_some(c)
     }
 
     /// The shift of the last factorization when it succeeded (its values

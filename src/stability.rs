@@ -26,7 +26,7 @@ use crate::rng::SplitMix64;
 use nalgebra::{DMatrix, SymmetricEigen};
 use serde::Serialize;
 
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize)]
 pub struct Stability {
     /// Lowest eigenvalue orthogonal to the rigid rotation about z; where the
     /// Hessian is indefinite and its `L D L^T` serves, the negative

@@ -520,6 +520,8 @@ impl Runner<'_> {
         }
         self.state.pending_end = Some(PendingEnd { search: search.rebased(), h: self.state.h, verdict: hi.verdict.key().to_string() });
         self.save_state()?;
+        // (the bracket's evaluations are done with; the leaving's go on the journal)
+        self.clear_journal();
         if self.exit_after_bracket {
             // a kill at the worst moment, for the tests (README, Tests)
             self.out.log(&format!("  {EXIT_AFTER_BRACKET}: exiting with the end pending"));
@@ -537,8 +539,12 @@ impl Runner<'_> {
         self.out.log(&format!("  resumed with a located end pending: its far end {width:.4e} away tried again"));
         self.exit_after_bracket = false;
         let here = self.here_anchor();
+        // (a trial the interrupted run did not take: the journal, which
+        // holds the leaving's evaluations, is neither read nor written)
         self.bracketing = true;
+        self.journal_paused = true;
         let c = self.trial(&here, width);
+        self.journal_paused = false;
         self.bracketing = false;
         self.state.h = p.h;
         if c.verdict.key() != p.verdict {

@@ -7,13 +7,15 @@
 //! [`azimuthal`] measures how far a shape is from axisymmetric; [`events`]
 //! finds events in the accepted rows ([`curve`]); [`output`] writes files
 //! and progress; [`plots`] draws the curve; [`pitchfork`] predicts the
-//! first step of a branch born at a pitchfork.
+//! first step of a branch born at a pitchfork; [`journal`] keeps the
+//! evaluations since the last checkpoint for a resumed run to replay.
 pub mod arclength;
 pub mod azimuthal;
 pub mod curve;
 pub mod events;
 pub mod hysteresis;
 pub mod instability;
+pub mod journal;
 pub mod output;
 pub mod pitchfork;
 pub mod plots;

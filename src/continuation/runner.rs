@@ -9,6 +9,7 @@
 use super::azimuthal::Rings;
 use super::curve::Row;
 use super::events::{Event, Thresholds};
+use super::journal::{Entry, Held, Journal, Key};
 use super::output::Output;
 use super::solve::{problem, solve, Settings, Target};
 use super::state::{Point, RunState};
@@ -70,6 +71,33 @@ pub struct Runner<'o> {
     /// (`DCONE_EXIT_AFTER_BRACKET`, for the tests); not after a resume
     /// from such an end.
     pub(super) exit_after_bracket: bool,
+    /// The evaluations since the last checkpoint ([`super::journal`]).
+    journal: Journal,
+    /// While set, evaluations neither replay nor record (a trial a resumed
+    /// run adds: [`Runner::resume_pending`]).
+    pub(super) journal_paused: bool,
+    /// The last replayed evaluation's state, target and factor, to rebuild
+    /// once the replay ends.
+    restore: Option<(Vec<f64>, Target, Held)>,
+    /// The profiles of replayed evaluations, added to the next row's.
+    credit: crate::profile::Breakdown,
+    /// Exit (status 75) after this many evaluations recorded inside
+    /// brackets (`DCONE_EXIT_IN_BRACKET`, for the tests), and the count.
+    exit_in_bracket: Option<usize>,
+    bracket_evaluations: usize,
+}
+
+/// Environment variable: exit (status 75) after this many evaluations
+/// recorded in the journal inside brackets, as a kill mid-bracket would
+/// (`tests/run_cli.rs`).
+pub const EXIT_IN_BRACKET: &str = "DCONE_EXIT_IN_BRACKET";
+
+/// The check's factor at `x` for `target`, rebuilt in the vertex order
+/// `order` (a resumed run's, identical to the one the interrupted run held).
+fn rebuild_factor(model: &Model, settings: &Settings, x: &[f64], target: &Target, order: Vec<u32>) -> Option<crate::sparse_cholesky::Cholesky> {
+    let p = problem(model, settings, target);
+    model.refresh(x);
+    crate::stability::analyze_reusing(&p, x, false, crate::sparse_cholesky::Cholesky::with_order(order)).ok().map(|(_, chol)| chol)
 }
 
 impl<'o> Runner<'o> {
@@ -79,18 +107,132 @@ impl<'o> Runner<'o> {
         let d = scene.sheet.spacing;
         let rings = Rings::new(&model.mesh.positions, d);
         let thresholds = Thresholds::from_spec(&spec, d);
+        let resuming = resume.is_some();
         let state = resume.unwrap_or_else(|| RunState::start(scene, model.mesh.positions.clone(), spec.step, spec.force_scale));
         let seconds_before = state.seconds;
         // a resumed run rebuilds the factor the interrupted one had kept
         if let (Some(order), true) = (&state.ordering, spec.stability) {
-            let p = problem(&model, &settings, &here_target(spec.control, state.here));
-            model.refresh(&state.x);
-            if let Ok((_, chol)) = crate::stability::analyze_reusing(&p, &state.x, false, crate::sparse_cholesky::Cholesky::with_order(order.clone())) {
-                *settings.factor.borrow_mut() = Some(chol);
-            }
+            *settings.factor.borrow_mut() = rebuild_factor(&model, &settings, &state.x, &here_target(spec.control, state.here), order.clone());
         }
         let mirror = settings.mirror.clone().or_else(|| crate::mesh::mirror::Mirror::of(&model.mesh.positions, d));
-        Runner { spec, model, settings, state, d, rings, thresholds, out, started: std::time::Instant::now(), seconds_before, step_start: crate::profile::snapshot(), mirror, bracketing: false, turned: Vec::new(), exit_after_bracket: std::env::var_os(super::instability::EXIT_AFTER_BRACKET).is_some() }
+        let journal = Journal::open(&out.dir, resuming);
+        if journal.pending() > 0 {
+            out.log(&format!("  the journal holds {} evaluations since the checkpoint: replayed as the run meets them", journal.pending()));
+        }
+        let exit_in_bracket = std::env::var(EXIT_IN_BRACKET).ok().and_then(|v| v.parse().ok());
+        Runner {
+            spec,
+            model,
+            settings,
+            state,
+            d,
+            rings,
+            thresholds,
+            out,
+            started: std::time::Instant::now(),
+            seconds_before,
+            step_start: crate::profile::snapshot(),
+            mirror,
+            bracketing: false,
+            turned: Vec::new(),
+            exit_after_bracket: std::env::var_os(super::instability::EXIT_AFTER_BRACKET).is_some(),
+            journal,
+            journal_paused: false,
+            restore: None,
+            credit: Default::default(),
+            exit_in_bracket,
+            bracket_evaluations: 0,
+        }
+    }
+
+    /// Empties the journal (after a checkpoint); a failure is logged, not fatal.
+    pub(super) fn clear_journal(&mut self) {
+        if let Err(e) = self.journal.clear() {
+            self.out.log(&format!("  could not empty the journal: {e}"));
+        }
+    }
+
+    /// The key of an evaluation ([`super::journal`]): everything it reads.
+    fn evaluation_key(&self, start: &[f64], target: Target, branch: &str, travel: Option<f64>) -> u64 {
+        let neutral = self.settings.neutral.borrow();
+        Key::new()
+            .f64s(start)
+            .str(&format!("{target:?}"))
+            .str(branch)
+            .f64s(travel.as_slice())
+            .word(self.settings.params.max_iterations as u64)
+            .word(self.settings.stationary.get() as u64)
+            .f64s(neutral.as_ref().map_or(&[][..], |n| n.mode()))
+            .finish()
+    }
+
+    /// A journal entry's evaluation, replayed: its time credited, its
+    /// factor rebuilt once the replay ends.
+    fn replayed(&mut self, e: Entry) -> Candidate {
+        self.credit.add(&e.spent);
+        self.seconds_before += e.spent.seconds;
+        let held = e.held.clone();
+        let spent = e.spent.seconds;
+        let c = e.into_candidate();
+        self.out.log(&format!("  replayed from the journal: F = {} z = {}, {} after {} it ({spent:.2} s when computed)", c.force, c.z, c.report.status.key(), c.report.iterations));
+        self.restore = Some((c.x.clone(), c.target, held));
+        if self.journal.pending() == 0 {
+            self.restore_factor();
+        }
+        c
+    }
+
+    /// After a replay: the factor the last replayed evaluation left.
+    fn restore_factor(&mut self) {
+        if let Some((x, target, held)) = self.restore.take() {
+            let chol = match held {
+                Held::Check(order) => rebuild_factor(&self.model, &self.settings, &x, &target, order),
+                Held::Factor { made, order, single, tag, check_indefinite } => {
+                    let p = problem(&self.model, &self.settings, &target);
+                    self.model.refresh(&made.x);
+                    let mut h = p.hessian(&made.x);
+                    let mut chol = crate::sparse_cholesky::Cholesky::rebuild(&made, &mut h, order);
+                    if let Some(c) = chol.as_mut() {
+                        if single {
+                            c.demote();
+                        }
+                        c.tag = tag;
+                        c.check_indefinite = check_indefinite;
+                    } else {
+                        self.out.log("  the replayed evaluation's factor could not be rebuilt (another matrix): the run goes on without it");
+                    }
+                    chol
+                }
+                _ => None,
+            };
+            *self.settings.factor.borrow_mut() = chol;
+        }
+    }
+
+    /// Writes the journal entry of an evaluation just computed (see [`Runner::evaluate`]).
+    fn record(&mut self, key: u64, c: &Candidate, spent: crate::profile::Breakdown) {
+        let here = crate::sparse_cholesky::fingerprint(&c.x, &problem(&self.model, &self.settings, &c.target).free);
+        let arclength = matches!(c.target, Target::Arclength { .. });
+        let held = match self.settings.factor.borrow().as_ref() {
+            None => Held::Nothing,
+            Some(f) if self.spec.stability && c.stability.is_some() && f.tag == Some(here) => Held::Check(f.vertex_order().to_vec()),
+            Some(f) => match f.made() {
+                Some(made) if !arclength => Held::Factor { made: made.clone(), order: f.vertex_order().to_vec(), single: f.is_single(), tag: f.tag, check_indefinite: f.check_indefinite },
+                _ => Held::Other,
+            },
+        };
+        let mut candidate = c.clone();
+        let mode = candidate.stability.as_mut().map_or(Vec::new(), |s| std::mem::take(&mut s.mode));
+        if let Err(e) = self.journal.record(&Entry { key, candidate, mode, held, spent }) {
+            self.out.log(&format!("  could not write the journal entry: {e} (a kill before the next checkpoint loses this evaluation)"));
+        }
+        if self.bracketing {
+            self.bracket_evaluations += 1;
+            if self.exit_in_bracket == Some(self.bracket_evaluations) {
+                self.out.log(&format!("  {EXIT_IN_BRACKET}: exiting after {} evaluations in brackets", self.bracket_evaluations));
+                std::process::exit(75);
+            }
+        }
     }
 
     /// Writes the checkpoint (and the outputs derived from it), with the time so far.
@@ -108,7 +250,9 @@ impl<'o> Runner<'o> {
         if !kept {
             *self.settings.factor.borrow_mut() = None;
         }
-        self.save_state()
+        self.save_state()?;
+        self.clear_journal();
+        Ok(())
     }
 
     /// Writes the state as it is (the time so far updated), the factor and
@@ -121,7 +265,25 @@ impl<'o> Runner<'o> {
     /// The equilibrium at `start` for `target` (minimized; stopped as
     /// `departed` beyond `travel` from the start), its second-order check,
     /// the branch's tangent and slope there. The verdict is left to [`Runner::trial`].
+    /// A resumed run replays it from the journal where the interrupted run
+    /// computed it ([`super::journal`]).
     pub(super) fn evaluate(&mut self, start: &[f64], target: Target, branch: &str, travel: Option<f64>) -> Candidate {
+        if self.journal_paused {
+            return self.compute(start, target, branch, travel);
+        }
+        let key = self.evaluation_key(start, target, branch, travel);
+        if let Some(e) = self.journal.take(key) {
+            return self.replayed(e);
+        }
+        // (the replay, if any, ended here)
+        self.restore_factor();
+        let t0 = crate::profile::snapshot();
+        let c = self.compute(start, target, branch, travel);
+        self.record(key, &c, t0.elapsed());
+        c
+    }
+
+    fn compute(&mut self, start: &[f64], target: Target, branch: &str, travel: Option<f64>) -> Candidate {
         // a trial (with a travel limit) is also held to a few iterations
         let max_iterations = self.settings.params.max_iterations;
         self.settings.params.max_travel = travel;
@@ -524,7 +686,8 @@ impl<'o> Runner<'o> {
         let step = self.state.rows.len() - 1;
         // where this row's time went (since the row before was accepted)
         let now = crate::profile::snapshot();
-        let spent = self.step_start.until(&now);
+        let mut spent = self.step_start.until(&now);
+        spent.add(&std::mem::take(&mut self.credit));
         self.step_start = now;
         self.out.log(&format!("  step {step} profile: {}", spent.line()));
         self.state.profile.push(spent);

@@ -8,7 +8,7 @@ use crate::minimize::{minimize, Method, Params, Problem, Progress, Report, TipMo
 use crate::model::Model;
 
 /// What a step prescribes.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum Target {
     /// Tip force F along -z.
     Force(f64),

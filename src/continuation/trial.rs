@@ -56,7 +56,7 @@ pub const MAX_ITERATIONS: usize = 30;
 pub const CORRECTOR_ITERATIONS: usize = 6;
 
 /// How a trial step ended.
-#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+#[derive(Copy, Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum Verdict {
     /// A minimum near the prediction: the branch continues.
     Continues,
@@ -87,8 +87,10 @@ impl Verdict {
     }
 }
 
-/// An equilibrium (or a failed attempt at one) with everything a row needs.
-#[derive(Clone)]
+/// An equilibrium (or a failed attempt at one) with everything a row needs
+/// (serialized for the journal, [`super::journal`], which keeps the
+/// stability's mode apart).
+#[derive(Clone, serde::Serialize, serde::Deserialize)]
 pub struct Candidate {
     /// What the trial prescribed.
     pub target: super::solve::Target,

@@ -10,13 +10,13 @@ pub mod vtk;
 use crate::error::{Error, Result};
 use std::path::Path;
 
-/// Writes `text` to `path` atomically (a temporary file, then a rename).
-pub fn write_atomic(path: &Path, text: &str) -> Result<()> {
+/// Writes `text` (or any bytes) to `path` atomically (a temporary file, then a rename).
+pub fn write_atomic(path: &Path, text: impl AsRef<[u8]>) -> Result<()> {
     let tmp = path.with_extension(format!(
         "{}.tmp",
         path.extension().and_then(|e| e.to_str()).unwrap_or("")
     ));
-    std::fs::write(&tmp, text).map_err(|e| Error::io(&tmp, e))?;
+    std::fs::write(&tmp, text.as_ref()).map_err(|e| Error::io(&tmp, e))?;
     std::fs::rename(&tmp, path).map_err(|e| Error::io(path, e))
 }
 

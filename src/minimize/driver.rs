@@ -2,7 +2,7 @@
 //! counters, the time limit, the non-finite guard and the observers; a
 //! minimizer only takes steps ([`Minimizer::step`]).
 use super::problem::{max_force, norm, Problem};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::time::{Duration, Instant};
 
 /// Stopping rules. The default test is the largest per-vertex force.
@@ -32,7 +32,7 @@ impl Default for Params {
 }
 
 /// Why a minimization ended.
-#[derive(Copy, Clone, Debug, PartialEq, Eq, Serialize)]
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Termination {
     Converged,
@@ -66,7 +66,7 @@ impl Termination {
 }
 
 /// The result of a minimization.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Report {
     pub method: String,
     /// `converged` only when the force criterion holds.

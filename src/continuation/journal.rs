@@ -1,0 +1,208 @@
+//! The evaluations since the last checkpoint (`journal/` in the run's
+//! directory), so that a run killed between checkpoints loses no
+//! minimization it finished.
+//!
+//! A checkpoint is written when a row is accepted; between two, a bracket
+//! may take dozens of trials (on the paper's sheet 400 to 1,100 s, each
+//! trial 20 to 400 s). Every [`Runner::evaluate`](super::Runner) (a
+//! minimization, its second-order check and tangent) writes its result
+//! here, one file per evaluation, keyed by everything the evaluation reads
+//! (its start, target, branch, travel, iteration limit, whether it runs
+//! Newton-Raphson, the soft mode handed to it). A resumed run replays the
+//! journal in order: an evaluation whose key is the next entry's takes that
+//! entry's result instead of computing it, and the run goes on exactly as
+//! the interrupted one did. The next checkpoint clears the journal.
+//!
+//! What an evaluation leaves behind besides its result is the factor it
+//! held (the next trial's preconditioner or chord, and its vertex order):
+//! the check's at the evaluated state, which a resumed run rebuilds as a
+//! checkpoint's; the minimizer's own (a departed or failed trial's), of the
+//! Hessian at one of its iterates, which the entry keeps with the shift and
+//! a fingerprint of the matrix; or none. A journal is replayed up to its
+//! last entry whose factor the resumed run can rebuild, so that the curve
+//! after the replay is the uninterrupted run's to the last bit; the entries
+//! after it (a factor of another matrix, or a failed factorization's) are
+//! computed again. Time: each entry carries its profile, added to
+//! the row it belongs to and to the run's seconds.
+use super::trial::Candidate;
+use crate::error::{Error, Result};
+use crate::profile::Breakdown;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// The factor an evaluation left held.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub enum Held {
+    /// None.
+    Nothing,
+    /// The second-order check's at the evaluated state, with its vertex order.
+    Check(Vec<u32>),
+    /// Another (a minimizer's, of the Hessian at one of its iterates, maybe
+    /// shifted): what it factorized, and the factor's state besides its values.
+    Factor { made: crate::sparse_cholesky::Made, order: Vec<u32>, single: bool, tag: Option<(u64, u64)>, check_indefinite: bool },
+    /// One a resumed run cannot rebuild (a failed factorization's, or
+    /// one of a matrix other than the evaluation's Hessian).
+    Other,
+}
+
+/// One evaluation.
+#[derive(Clone, Serialize, Deserialize)]
+pub struct Entry {
+    pub key: u64,
+    pub candidate: Candidate,
+    /// The check's lowest mode (not serialized with the stability elsewhere).
+    pub mode: Vec<f64>,
+    pub held: Held,
+    /// Where its time went.
+    pub spent: Breakdown,
+}
+
+impl Entry {
+    /// The candidate with its mode put back.
+    pub fn into_candidate(self) -> Candidate {
+        let mut c = self.candidate;
+        if let Some(s) = c.stability.as_mut() {
+            s.mode = self.mode;
+        }
+        c
+    }
+}
+
+/// The key of an evaluation: a 64-bit hash (FNV-1a over the words) of
+/// everything it reads.
+#[derive(Default)]
+pub struct Key(u64);
+
+impl Key {
+    pub fn new() -> Key {
+        Key(0xcbf2_9ce4_8422_2325)
+    }
+    pub fn word(mut self, w: u64) -> Key {
+        for b in w.to_le_bytes() {
+            self.0 = (self.0 ^ b as u64).wrapping_mul(0x0100_0000_01b3);
+        }
+        self
+    }
+    pub fn f64s(self, v: &[f64]) -> Key {
+        v.iter().fold(self.word(v.len() as u64), |k, x| k.word(x.to_bits()))
+    }
+    pub fn str(self, s: &str) -> Key {
+        s.bytes().fold(self.word(s.len() as u64), |k, b| k.word(b as u64))
+    }
+    pub fn finish(self) -> u64 {
+        self.0
+    }
+}
+
+/// The journal of one run directory.
+pub struct Journal {
+    dir: PathBuf,
+    /// Entries to replay, in order, and the next one.
+    replay: Vec<Entry>,
+    next: usize,
+    /// Files in the directory (the next one's number).
+    files: usize,
+}
+
+fn file(dir: &Path, i: usize) -> PathBuf {
+    dir.join(format!("{i:06}.bin"))
+}
+
+impl Journal {
+    /// The journal of the run in `run_dir`: emptied for a new run; for a
+    /// resumed one, its entries up to the last whose factor can be rebuilt
+    /// (the rest removed, as far as the directory lets it), unreadable
+    /// entries ending it.
+    pub fn open(run_dir: &Path, resume: bool) -> Journal {
+        let dir = run_dir.join("journal");
+        let mut replay = Vec::new();
+        if resume {
+            for i in 0.. {
+                let Ok(bytes) = std::fs::read(file(&dir, i)) else { break };
+                match postcard::from_bytes::<Entry>(&bytes) {
+                    Ok(e) => replay.push(e),
+                    Err(_) => break,
+                }
+            }
+            let keep = replay.iter().rposition(|e| e.held != Held::Other).map_or(0, |i| i + 1);
+            replay.truncate(keep);
+        }
+        let files = replay.len();
+        let j = Journal { dir, files, replay, next: 0 };
+        let _ = j.remove_from(files);
+        j
+    }
+
+    /// Entries waiting to be replayed.
+    pub fn pending(&self) -> usize {
+        self.replay.len() - self.next
+    }
+
+    /// The next entry, if its key is `key`: taken. Otherwise the rest of
+    /// the journal is dropped (the run has gone another way) and None.
+    pub fn take(&mut self, key: u64) -> Option<Entry> {
+        let e = self.replay.get(self.next)?;
+        if e.key != key {
+            self.discard();
+            return None;
+        }
+        self.next += 1;
+        Some(e.clone())
+    }
+
+    /// Drops the entries not replayed (their files too, so that a later
+    /// resume does not meet them after this run's new entries).
+    pub fn discard(&mut self) {
+        if self.pending() > 0 {
+            let _ = self.remove_from(self.next);
+            self.files = self.next;
+            self.replay.truncate(self.next);
+        }
+    }
+
+    /// Writes an evaluation's entry (atomically).
+    pub fn record(&mut self, e: &Entry) -> Result<()> {
+        std::fs::create_dir_all(&self.dir).map_err(|err| Error::io(&self.dir, err))?;
+        let bytes = postcard::to_allocvec(e).map_err(|err| Error::io(&self.dir, std::io::Error::other(err.to_string())))?;
+        crate::io::write_atomic(&file(&self.dir, self.files), bytes)?;
+        self.files += 1;
+        Ok(())
+    }
+
+    /// Empties the journal (a checkpoint was written).
+    pub fn clear(&mut self) -> Result<()> {
+        self.remove_from(0)?;
+        self.replay.clear();
+        self.next = 0;
+        self.files = 0;
+        Ok(())
+    }
+
+    /// Removes the files from number `i` on.
+    fn remove_from(&self, i: usize) -> Result<()> {
+        let Ok(dir) = std::fs::read_dir(&self.dir) else { return Ok(()) };
+        for f in dir.flatten() {
+            let name = f.file_name();
+            let n = name.to_str().and_then(|s| s.strip_suffix(".bin")).and_then(|s| s.parse::<usize>().ok());
+            if n.is_none_or(|n| n >= i) {
+                std::fs::remove_file(f.path()).map_err(|err| Error::io(&f.path(), err))?;
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn keys_tell_apart_what_an_evaluation_reads() {
+        let k = |x: &[f64], s: &str| Key::new().f64s(x).str(s).finish();
+        assert_eq!(k(&[1.0, 2.0], "a"), k(&[1.0, 2.0], "a"));
+        assert_ne!(k(&[1.0, 2.0], "a"), k(&[1.0, 2.0 + f64::EPSILON * 2.0], "a"));
+        assert_ne!(k(&[1.0, 2.0], "a"), k(&[1.0, 2.0], "b"));
+        assert_ne!(k(&[1.0], "a"), k(&[1.0, 0.0], "a"));
+        assert_ne!(k(&[0.0], ""), k(&[-0.0], ""));
+    }
+}
