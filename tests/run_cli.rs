@@ -133,7 +133,11 @@ fn resume_refuses_a_changed_scene_and_bad_run_fields_are_named() {
     let out = dcone(&["run", scene.to_str().unwrap(), "--out", dir.to_str().unwrap(), "--resume", "--quiet"]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     assert_eq!(read(&dir.join("curve.csv")), curve, "a finished run resumed with a new tolerance gained rows");
-    for (bad, field) in [("step = 250.0", "step = -1.0"), ("control = \"force\"", "control = \"sideways\""), ("max_force = 600.0", "fc_tolerance = 2.0\nmax_force = 600.0"), ("max_force = 600.0", "slide_tolerance = 0.0\nmax_force = 600.0"), ("max_force = 600.0", "bifurcation_tolerance = 1.5\nmax_force = 600.0")] {
+    // so may the predictor of the steps still to come
+    std::fs::write(&scene, text.replace("max_force = 600.0", "predictor = \"parabola\"\nmax_force = 600.0")).unwrap();
+    let out = dcone(&["run", scene.to_str().unwrap(), "--out", dir.to_str().unwrap(), "--resume", "--quiet"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    for (bad, field) in [("step = 250.0", "step = -1.0"), ("control = \"force\"", "control = \"sideways\""), ("max_force = 600.0", "fc_tolerance = 2.0\nmax_force = 600.0"), ("max_force = 600.0", "slide_tolerance = 0.0\nmax_force = 600.0"), ("max_force = 600.0", "bifurcation_tolerance = 1.5\nmax_force = 600.0"), ("max_force = 600.0", "predictor = \"cubic\"\nmax_force = 600.0")] {
         std::fs::write(&scene, text.replace(bad, field)).unwrap();
         let out = dcone(&["run", scene.to_str().unwrap(), "--out", tmp("bad").to_str().unwrap()]);
         let err = String::from_utf8_lossy(&out.stderr);
@@ -198,4 +202,43 @@ fn a_run_stopped_between_a_bracket_and_leaving_its_end_resumes_with_one_trial() 
         }
     }
     assert!((a[0]["z"].as_f64().unwrap() - b[0]["z"].as_f64().unwrap()).abs() <= 1e-9);
+}
+
+#[test]
+fn a_run_killed_mid_bracket_replays_its_journal_to_the_identical_curve() {
+    // the hysteresis scene under displacement control: its brackets hold
+    // checks (the check's factor held after them) and departed trials (a
+    // minimizer's); DCONE_EXIT_IN_BRACKET exits as a kill would, after so
+    // many evaluations inside brackets
+    let scene = "problems/hysteresis.toml";
+    let full = tmp("journal-full");
+    let out = dcone(&["run", scene, "--out", full.to_str().unwrap(), "--quiet"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let mut kinds = String::new();
+    for n in [5, 22] {
+        let part = tmp(&format!("journal-part-{n}"));
+        let out = Command::new(env!("CARGO_BIN_EXE_dcone"))
+            .args(["run", scene, "--out", part.to_str().unwrap(), "--quiet"])
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .env("DCONE_EXIT_IN_BRACKET", n.to_string())
+            .stdout(Stdio::null())
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(75), "{}", String::from_utf8_lossy(&out.stderr));
+        let entries = std::fs::read_dir(part.join("journal")).unwrap().count();
+        assert!(entries >= 1, "kill {n}: the journal is empty");
+        let out = dcone(&["run", scene, "--out", part.to_str().unwrap(), "--resume", "--quiet"]);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let log = read(&part.join("run.log"));
+        assert!(log.contains(&format!("the journal holds {entries} evaluations")), "kill {n}: {log}");
+        let replayed: Vec<&str> = log.lines().filter(|l| l.contains("replayed from the journal")).collect();
+        assert_eq!(replayed.len(), entries, "kill {n}: every entry replayed");
+        kinds += &replayed.join("\n");
+        assert_eq!(read(&part.join("curve.csv")), read(&full.join("curve.csv")), "kill {n}: resumed curve differs");
+        assert_eq!(read(&part.join("events.json")), read(&full.join("events.json")), "kill {n}");
+        assert_eq!(read(&part.join("profile.csv")).lines().count(), read(&full.join("profile.csv")).lines().count());
+        assert!(!part.join("journal").read_dir().is_ok_and(|mut d| d.next().is_some()), "kill {n}: the finished run's journal is not empty");
+    }
+    // both kinds of factor were rebuilt after a replay
+    assert!(kinds.contains("the check's factor held") && kinds.contains("a minimizer's factor held"), "{kinds}");
 }

@@ -51,13 +51,13 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
             // and the tolerances of the brackets still to come may change
             let larger = |old: Option<f64>, new: Option<f64>| matches!((old, new), (Some(o), Some(n)) if n > o);
             let grows = |old: Option<f64>, new: Option<f64>| old == new || larger(old, new);
-            let resumable = ["run.max_force:", "run.max_z:", "run.bifurcation_tolerance:", "run.slide_tolerance:"];
+            let resumable = ["run.max_force:", "run.max_z:", "run.bifurcation_tolerance:", "run.slide_tolerance:", "run.predictor:"];
             let only_ends = changed.iter().all(|c| resumable.iter().any(|k| c.starts_with(k)))
                 && grows(s.scene.run.max_force, scene.run.max_force)
                 && grows(s.scene.run.max_z, scene.run.max_z);
             if !only_ends {
                 anyhow::bail!(
-                    "--resume: {} is not the scene of the run in {}: changed since: {}; only a larger run.max_force or run.max_z (extending a run), run.bifurcation_tolerance and run.slide_tolerance may change; restore the rest or start a new run with another --out",
+                    "--resume: {} is not the scene of the run in {}: changed since: {}; only a larger run.max_force or run.max_z (extending a run), run.bifurcation_tolerance, run.slide_tolerance and run.predictor may change; restore the rest or start a new run with another --out",
                     a.scene.display(),
                     dir.display(),
                     changed.join("; ")

@@ -192,9 +192,98 @@ impl Journal {
     }
 }
 
+impl Held {
+    /// For the log.
+    pub fn describe(&self) -> &'static str {
+        match self {
+            Held::Nothing => "no factor held",
+            Held::Check(_) => "the check's factor held",
+            Held::Factor { .. } => "a minimizer's factor held",
+            Held::Other => "a factor held that cannot be rebuilt",
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::continuation::solve::Target;
+    use crate::continuation::trial::Verdict;
+    use crate::minimize::{Report, Termination};
+
+    fn entry(key: u64, held: Held) -> Entry {
+        let report = Report { method: "newton".into(), status: Termination::Departed, message: "far".into(), iterations: 7, evaluations: 9, hvps: 0, factorizations: 3, energy: -1.5, max_force: f64::NAN, force_norm: f64::INFINITY, tip_z: -0.25, seconds: 0.5 };
+        let stability = crate::stability::Stability { lambda_min: -1e-9, lambda_min_all: f64::NAN, lambda_rotation: 0.0, shift: 1e-7, steps: 5, residual: 2e-10, mode: Vec::new() };
+        let candidate = Candidate {
+            target: Target::Displacement(0.3),
+            x: vec![0.1, -0.0, f64::MIN_POSITIVE],
+            force: 12.5,
+            z: 0.3,
+            report,
+            energies: Default::default(),
+            stability: Some(stability),
+            spectrum: Default::default(),
+            branch: "+mode".into(),
+            tangent: None,
+            slope: f64::NAN,
+            moved: 0.2,
+            reach: f64::INFINITY,
+            verdict: Verdict::Departed,
+            antisymmetric: Some((-2e-9, true)),
+        };
+        Entry { key, candidate, mode: vec![0.6, 0.8, 0.0], held, spent: Default::default() }
+    }
+
+    fn dir(name: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("dcone-journal-{}-{name}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        d
+    }
+
+    #[test]
+    fn entries_round_trip_bit_for_bit_with_their_mode() {
+        let d = dir("roundtrip");
+        let mut j = Journal::open(&d, false);
+        j.record(&entry(7, Held::Check(vec![2, 0, 1]))).unwrap();
+        let mut j = Journal::open(&d, true);
+        assert_eq!(j.pending(), 1);
+        assert!(j.take(8).is_none(), "another key");
+        // (a mismatch drops the rest: nothing left to replay, no file left)
+        assert_eq!(j.pending(), 0);
+        assert_eq!(std::fs::read_dir(d.join("journal")).unwrap().count(), 0);
+        j.record(&entry(7, Held::Check(vec![2, 0, 1]))).unwrap();
+        let mut j = Journal::open(&d, true);
+        let e = j.take(7).expect("the entry");
+        assert_eq!(e.held, Held::Check(vec![2, 0, 1]));
+        let c = e.into_candidate();
+        assert_eq!(c.stability.as_ref().unwrap().mode, vec![0.6, 0.8, 0.0]);
+        assert!(c.slope.is_nan() && c.report.max_force.is_nan() && c.report.force_norm == f64::INFINITY);
+        assert_eq!(c.x.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), [0.1f64, -0.0, f64::MIN_POSITIVE].map(f64::to_bits));
+        assert_eq!((c.verdict, c.target, c.antisymmetric, c.branch.as_str()), (Verdict::Departed, Target::Displacement(0.3), Some((-2e-9, true)), "+mode"));
+        assert_eq!(c.report.status, Termination::Departed);
+    }
+
+    #[test]
+    fn a_journal_is_replayed_up_to_its_last_rebuildable_factor() {
+        let d = dir("prefix");
+        let mut j = Journal::open(&d, false);
+        for (k, held) in [(1, Held::Nothing), (2, Held::Check(vec![0])), (3, Held::Other), (4, Held::Other)] {
+            j.record(&entry(k, held)).unwrap();
+        }
+        let mut j = Journal::open(&d, true);
+        assert_eq!(j.pending(), 2);
+        assert_eq!(std::fs::read_dir(d.join("journal")).unwrap().count(), 2, "the entries after it removed");
+        assert!(j.take(1).is_some() && j.take(2).is_some() && j.take(3).is_none());
+        // a new run empties it; a checkpoint too
+        j.record(&entry(5, Held::Nothing)).unwrap();
+        assert_eq!(Journal::open(&d, false).pending(), 0);
+        let mut j = Journal::open(&d, true);
+        assert_eq!(j.pending(), 0, "a new run's open removed the files");
+        j.record(&entry(6, Held::Nothing)).unwrap();
+        j.clear().unwrap();
+        assert_eq!(Journal::open(&d, true).pending(), 0);
+    }
 
     #[test]
     fn keys_tell_apart_what_an_evaluation_reads() {

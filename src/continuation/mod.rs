@@ -7,7 +7,8 @@
 //! [`azimuthal`] measures how far a shape is from axisymmetric; [`events`]
 //! finds events in the accepted rows ([`curve`]); [`output`] writes files
 //! and progress; [`plots`] draws the curve; [`pitchfork`] predicts the
-//! first step of a branch born at a pitchfork; [`journal`] keeps the
+//! first step of a branch born at a pitchfork and [`parabola`] the steps
+//! past the d-cone where the scene asks; [`journal`] keeps the
 //! evaluations since the last checkpoint for a resumed run to replay.
 pub mod arclength;
 pub mod azimuthal;
@@ -17,6 +18,7 @@ pub mod hysteresis;
 pub mod instability;
 pub mod journal;
 pub mod output;
+pub mod parabola;
 pub mod pitchfork;
 pub mod plots;
 pub mod runner;

@@ -174,7 +174,7 @@ impl<'o> Runner<'o> {
         let held = e.held.clone();
         let spent = e.spent.seconds;
         let c = e.into_candidate();
-        self.out.log(&format!("  replayed from the journal: F = {} z = {}, {} after {} it ({spent:.2} s when computed)", c.force, c.z, c.report.status.key(), c.report.iterations));
+        self.out.log(&format!("  replayed from the journal: F = {} z = {}, {} after {} it, {} ({spent:.2} s when computed)", c.force, c.z, c.report.status.key(), c.report.iterations, held.describe()));
         self.restore = Some((c.x.clone(), c.target, held));
         if self.journal.pending() == 0 {
             self.restore_factor();
@@ -223,7 +223,12 @@ impl<'o> Runner<'o> {
         };
         let mut candidate = c.clone();
         let mode = candidate.stability.as_mut().map_or(Vec::new(), |s| std::mem::take(&mut s.mode));
-        if let Err(e) = self.journal.record(&Entry { key, candidate, mode, held, spent }) {
+        let t0 = std::time::Instant::now();
+        let written = self.journal.record(&Entry { key, candidate, mode, held, spent });
+        if std::env::var_os("DCONE_TRACE_JOURNAL").is_some() {
+            self.out.log(&format!("  journal: entry written in {:.3} s", t0.elapsed().as_secs_f64()));
+        }
+        if let Err(e) = written {
             self.out.log(&format!("  could not write the journal entry: {e} (a kill before the next checkpoint loses this evaluation)"));
         }
         if self.bracketing {
@@ -524,9 +529,16 @@ impl<'o> Runner<'o> {
         // from a branch's first state past a pitchfork, its square-root law
         let origin = if from.h == 0.0 { self.pitchfork_origin() } else { None };
         let delta: Option<Vec<f64>> = match (&from.tangent, control) {
-            (Some(t), Control::Force | Control::Displacement) => {
-                Some(origin.and_then(|x_sym| super::pitchfork::motion(x, x_sym, t, s)).unwrap_or_else(|| t.iter().map(|v| s * v).collect()))
-            }
+            (Some(t), Control::Force | Control::Displacement) => Some(match origin.and_then(|x_sym| super::pitchfork::motion(x, x_sym, t, s)) {
+                Some(born) => born,
+                None => {
+                    let mut linear: Vec<f64> = t.iter().map(|v| s * v).collect();
+                    if let Some(q) = self.parabola(from, t, s).filter(|q| max_step(q) <= max_step(&linear)) {
+                        linear.iter_mut().zip(&q).for_each(|(l, c)| *l += c);
+                    }
+                    linear
+                }
+            }),
             // the secant from the current point to a nearer anchor
             _ if from.h > 0.0 => Some(x.iter().zip(&self.state.x).map(|(a, b)| step / from.h * (a - b)).collect()),
             (None, Control::Displacement | Control::Arclength) | (Some(_), Control::Arclength) => match (&self.state.x_prev, self.state.before) {
@@ -551,6 +563,25 @@ impl<'o> Runner<'o> {
             Some(d) => self.guard(x, d, step),
             None => x.clone(),
         }
+    }
+
+    /// The second-order term of the parabola through the current point and
+    /// the previous equilibrium of its branch ([`super::parabola`]) for a
+    /// step `s` of the control from the current point
+    /// (`run.predictor = "parabola"`, once the d-cone is located); None
+    /// where it does not apply.
+    fn parabola(&self, from: &Anchor, t: &[f64], s: f64) -> Option<Vec<f64>> {
+        let st = &self.state;
+        if self.spec.predictor != crate::scene::Predictor::Parabola || st.dcone.is_none() || from.h != 0.0 {
+            return None;
+        }
+        let (xp, before) = (st.x_prev.as_ref()?, st.before?);
+        let u = match self.spec.control {
+            Control::Force => before.force - st.here.force,
+            Control::Displacement => before.z - st.here.z,
+            Control::Arclength => return None,
+        };
+        super::parabola::term(&st.x, t, xp, u, s)
     }
 
     /// `x + r delta` with the largest `r <= 1` that keeps the extrapolation

@@ -92,6 +92,20 @@ pub enum Control {
     Arclength,
 }
 
+/// How a step's start is predicted from the current equilibrium.
+#[derive(Copy, Clone, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum Predictor {
+    /// Along the branch's tangent (first order).
+    #[default]
+    Tangent,
+    /// Once the d-cone is located: the parabola through the previous
+    /// equilibrium of the branch with the current tangent (second order;
+    /// the tangent where there is no previous equilibrium or where the
+    /// parabola's curvature term would exceed its linear one).
+    Parabola,
+}
+
 /// The schedule of `dcone run` (`[run]`). Forces in epsilon/sigma, lengths in sigma.
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
@@ -158,6 +172,13 @@ pub struct RunSpec {
     /// 1e-8), on which Newton's steps fail (README, Where the time goes).
     /// Needs a mirror-symmetric lattice (a row along x through the tip).
     pub keep_mirror: bool,
+    /// The predictor of the steps ([`Predictor`]; `tangent` by default).
+    /// Before the d-cone the tangent serves everywhere: the parabola carried
+    /// trials of the small force-controlled scenes across the symmetry
+    /// breaking's pitchfork onto the asymmetric branch (README, Where the
+    /// time goes), so `parabola` applies once the d-cone is located, where
+    /// the folded sheet's flap moves along a curved path.
+    pub predictor: Predictor,
     /// After the d-cone, trace its branch back (decreasing the control) to
     /// where it ends (`dcone_end`) and locate the Maxwell point of the two
     /// branches (`dcone_maxwell`), then go on forward.
@@ -196,6 +217,7 @@ impl Default for RunSpec {
             perturbation: 1e-2,
             seed: 1,
             keep_mirror: false,
+            predictor: Predictor::Tangent,
             trace_back: true,
             stop_after_dcone: false,
             force_scale: None,
