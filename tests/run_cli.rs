@@ -20,6 +20,18 @@ fn read(p: &Path) -> String {
     std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
 }
 
+/// `dcone run scene --out dir` with the environment variable `var` set
+/// (one that stops the run as a kill would).
+fn stopped(scene: &str, dir: &Path, var: &str, value: &str) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_dcone"))
+        .args(["run", scene, "--out", dir.to_str().unwrap(), "--quiet"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .env(var, value)
+        .stdout(Stdio::null())
+        .output()
+        .unwrap()
+}
+
 fn rows(dir: &Path) -> usize {
     std::fs::read_to_string(dir.join("curve.csv")).map(|t| t.lines().count().saturating_sub(1)).unwrap_or(0)
 }
@@ -157,13 +169,7 @@ fn a_run_stopped_between_a_bracket_and_leaving_its_end_resumes_with_one_trial() 
     let out = dcone(&["run", scene, "--out", full.to_str().unwrap(), "--quiet"]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let part = tmp("pending-part");
-    let out = Command::new(env!("CARGO_BIN_EXE_dcone"))
-        .args(["run", scene, "--out", part.to_str().unwrap(), "--quiet"])
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .env("DCONE_EXIT_AFTER_BRACKET", "1")
-        .stdout(Stdio::null())
-        .output()
-        .unwrap();
+    let out = stopped(scene, &part, "DCONE_EXIT_AFTER_BRACKET", "1");
     assert_eq!(out.status.code(), Some(75), "{}", String::from_utf8_lossy(&out.stderr));
     let ck: serde_json::Value = serde_json::from_str(&read(&part.join("checkpoint.json"))).unwrap();
     let pending = &ck["pending_end"]["search"];
@@ -217,13 +223,7 @@ fn a_run_killed_mid_bracket_replays_its_journal_to_the_identical_curve() {
     let mut kinds = String::new();
     for n in [5, 22] {
         let part = tmp(&format!("journal-part-{n}"));
-        let out = Command::new(env!("CARGO_BIN_EXE_dcone"))
-            .args(["run", scene, "--out", part.to_str().unwrap(), "--quiet"])
-            .current_dir(env!("CARGO_MANIFEST_DIR"))
-            .env("DCONE_EXIT_IN_BRACKET", n.to_string())
-            .stdout(Stdio::null())
-            .output()
-            .unwrap();
+        let out = stopped(scene, &part, "DCONE_EXIT_IN_BRACKET", &n.to_string());
         assert_eq!(out.status.code(), Some(75), "{}", String::from_utf8_lossy(&out.stderr));
         let entries = std::fs::read_dir(part.join("journal")).unwrap().count();
         assert!(entries >= 1, "kill {n}: the journal is empty");
