@@ -185,6 +185,9 @@ impl<'o> Runner<'o> {
     /// After a replay: the factor the last replayed evaluation left.
     fn restore_factor(&mut self) {
         if let Some((x, target, held)) = self.restore.take() {
+            // (the factor held until now goes first: two factors at once
+            // took the paper's sheet from 3.8 to 6.2 GB)
+            *self.settings.factor.borrow_mut() = None;
             let chol = match held {
                 Held::Check(order) => rebuild_factor(&self.model, &self.settings, &x, &target, order),
                 Held::Factor { made, order, single, tag, check_indefinite } => {
