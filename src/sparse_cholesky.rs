@@ -65,10 +65,15 @@ pub struct Made {
     pub matrix: u64,
 }
 
-/// Fingerprint of a sparse matrix's pattern and values.
-fn matrix_fingerprint(h: &SparseColMat<u32, f64>) -> u64 {
+/// A sparse matrix's pattern: its size and a fingerprint of its columns and rows.
+fn pattern_of(h: &SparseColMat<u32, f64>) -> (usize, usize, u64) {
     let s = h.symbolic();
-    fnv(s.col_ptr().iter().chain(s.row_idx()).map(|&i| i as u64).chain(h.val().iter().map(|v| v.to_bits())))
+    (s.ncols(), s.row_idx().len(), fnv(s.col_ptr().iter().chain(s.row_idx()).map(|&i| i as u64)))
+}
+
+/// Fingerprint of a sparse matrix's pattern (its fingerprint `pattern`) and values.
+fn matrix_fingerprint(pattern: u64, h: &SparseColMat<u32, f64>) -> u64 {
+    fnv(std::iter::once(pattern).chain(h.val().iter().map(|v| v.to_bits())))
 }
 
 /// Fingerprints of a state's bits and of a free-coordinate mask (to
@@ -84,7 +89,14 @@ pub fn free_fingerprint(free: &[bool]) -> u64 {
 
 /// FNV-1a over 64-bit words.
 fn fnv(words: impl Iterator<Item = u64>) -> u64 {
-    words.fold(0xcbf29ce484222325u64, |h, b| (h ^ b).wrapping_mul(0x100000001b3))
+    words.fold(FNV_OFFSET, fnv_step)
+}
+
+/// FNV-1a's start, and one step of it over a 64-bit word (also the
+/// continuation journal's keys).
+pub(crate) const FNV_OFFSET: u64 = 0xcbf29ce484222325;
+pub(crate) fn fnv_step(h: u64, word: u64) -> u64 {
+    (h ^ word).wrapping_mul(0x100000001b3)
 }
 
 fn req_bytes(r: StackReq) -> usize {
@@ -110,7 +122,7 @@ impl Cholesky {
         let s = h.symbolic();
         self.tag = None;
         self.single = false;
-        let pattern = (s.ncols(), s.row_idx().len(), fnv(s.col_ptr().iter().chain(s.row_idx()).map(|&i| i as u64)));
+        let pattern = pattern_of(h);
         if self.symbolic.is_none() || self.pattern != pattern {
             let _t = crate::profile::Timer::start(crate::profile::Phase::Symbolic);
             let order = self.preset.take().filter(|o| 3 * o.len() == h.ncols()).unwrap_or_else(|| vertex_order(s, x));
@@ -166,7 +178,7 @@ impl Cholesky {
         if self.ok {
             self.shift = shift;
             // (the fingerprint of the matrix as factorized, its shift restored)
-            self.made = Some(Made { x: x.to_vec(), shift, ldlt, matrix: matrix_fingerprint(h) });
+            self.made = Some(Made { x: x.to_vec(), shift, ldlt, matrix: matrix_fingerprint(pattern.2, h) });
         } else {
             self.made = None;
         }
@@ -182,7 +194,7 @@ impl Cholesky {
     /// vertex order `order`: None where `h` is not the matrix it was
     /// (its fingerprint differs) or the factorization fails.
     pub fn rebuild(made: &Made, h: &mut SparseColMat<u32, f64>, order: Vec<u32>) -> Option<Cholesky> {
-        if matrix_fingerprint(h) != made.matrix {
+        if matrix_fingerprint(pattern_of(h).2, h) != made.matrix {
             return None;
         }
         let mut c = Cholesky::with_order(order);

@@ -45,14 +45,14 @@ pub enum Held {
     Other,
 }
 
-/// One evaluation.
+/// One evaluation. (`key` and `held` first: [`Journal::open`] reads only them.)
 #[derive(Clone, Serialize, Deserialize)]
 pub struct Entry {
     pub key: u64,
+    pub held: Held,
     pub candidate: Candidate,
     /// The check's lowest mode (not serialized with the stability elsewhere).
     pub mode: Vec<f64>,
-    pub held: Held,
     /// Where its time went.
     pub spent: Breakdown,
 }
@@ -68,20 +68,16 @@ impl Entry {
     }
 }
 
-/// The key of an evaluation: a 64-bit hash (FNV-1a over the words) of
-/// everything it reads.
-#[derive(Default)]
+/// The key of an evaluation: a 64-bit hash (FNV-1a over the words, as
+/// the factor's fingerprints) of everything it reads.
 pub struct Key(u64);
 
 impl Key {
     pub fn new() -> Key {
-        Key(0xcbf2_9ce4_8422_2325)
+        Key(crate::sparse_cholesky::FNV_OFFSET)
     }
-    pub fn word(mut self, w: u64) -> Key {
-        for b in w.to_le_bytes() {
-            self.0 = (self.0 ^ b as u64).wrapping_mul(0x0100_0000_01b3);
-        }
-        self
+    pub fn word(self, w: u64) -> Key {
+        Key(crate::sparse_cholesky::fnv_step(self.0, w))
     }
     pub fn f64s(self, v: &[f64]) -> Key {
         v.iter().fold(self.word(v.len() as u64), |k, x| k.word(x.to_bits()))
@@ -94,11 +90,13 @@ impl Key {
     }
 }
 
-/// The journal of one run directory.
+/// The journal of one run directory. Entries are read from their files as
+/// they are replayed, one at a time (a bracket's on the paper's sheet may
+/// be a gigabyte).
 pub struct Journal {
     dir: PathBuf,
-    /// Entries to replay, in order, and the next one.
-    replay: Vec<Entry>,
+    /// Entries to replay (files `0..replay`), and the next one.
+    replay: usize,
     next: usize,
     /// Files in the directory (the next one's number).
     files: usize,
@@ -108,6 +106,12 @@ fn file(dir: &Path, i: usize) -> PathBuf {
     dir.join(format!("{i:06}.bin"))
 }
 
+/// The leading fields `T` of entry `i` (None: no file, or unreadable).
+fn read<T: serde::de::DeserializeOwned>(dir: &Path, i: usize) -> Option<T> {
+    let bytes = std::fs::read(file(dir, i)).ok()?;
+    postcard::take_from_bytes::<T>(&bytes).ok().map(|(t, _)| t)
+}
+
 impl Journal {
     /// The journal of the run in `run_dir`: emptied for a new run; for a
     /// resumed one, its entries up to the last whose factor can be rebuilt
@@ -115,39 +119,42 @@ impl Journal {
     /// entries ending it.
     pub fn open(run_dir: &Path, resume: bool) -> Journal {
         let dir = run_dir.join("journal");
-        let mut replay = Vec::new();
+        let mut replay = 0;
         if resume {
             for i in 0.. {
-                let Ok(bytes) = std::fs::read(file(&dir, i)) else { break };
-                match postcard::from_bytes::<Entry>(&bytes) {
-                    Ok(e) => replay.push(e),
-                    Err(_) => break,
+                let Some((_key, held)) = read::<(u64, Held)>(&dir, i) else { break };
+                if held != Held::Other {
+                    replay = i + 1;
                 }
             }
-            let keep = replay.iter().rposition(|e| e.held != Held::Other).map_or(0, |i| i + 1);
-            replay.truncate(keep);
         }
-        let files = replay.len();
-        let j = Journal { dir, files, replay, next: 0 };
-        let _ = j.remove_from(files);
+        let j = Journal { dir, files: replay, replay, next: 0 };
+        let _ = j.remove_from(replay);
         j
     }
 
     /// Entries waiting to be replayed.
     pub fn pending(&self) -> usize {
-        self.replay.len() - self.next
+        self.replay - self.next
     }
 
-    /// The next entry, if its key is `key`: taken. Otherwise the rest of
-    /// the journal is dropped (the run has gone another way) and None.
+    /// The next entry, if its key is `key`: taken. Otherwise (or where its
+    /// file cannot be read) the rest of the journal is dropped (the run has
+    /// gone another way) and None.
     pub fn take(&mut self, key: u64) -> Option<Entry> {
-        let e = self.replay.get(self.next)?;
-        if e.key != key {
-            self.discard();
+        if self.pending() == 0 {
             return None;
         }
-        self.next += 1;
-        Some(e.clone())
+        match read::<Entry>(&self.dir, self.next) {
+            Some(e) if e.key == key => {
+                self.next += 1;
+                Some(e)
+            }
+            _ => {
+                self.discard();
+                None
+            }
+        }
     }
 
     /// Drops the entries not replayed (their files too, so that a later
@@ -156,7 +163,7 @@ impl Journal {
         if self.pending() > 0 {
             let _ = self.remove_from(self.next);
             self.files = self.next;
-            self.replay.truncate(self.next);
+            self.replay = self.next;
         }
     }
 
@@ -172,7 +179,7 @@ impl Journal {
     /// Empties the journal (a checkpoint was written).
     pub fn clear(&mut self) -> Result<()> {
         self.remove_from(0)?;
-        self.replay.clear();
+        self.replay = 0;
         self.next = 0;
         self.files = 0;
         Ok(())

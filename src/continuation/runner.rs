@@ -227,7 +227,7 @@ impl<'o> Runner<'o> {
         let mut candidate = c.clone();
         let mode = candidate.stability.as_mut().map_or(Vec::new(), |s| std::mem::take(&mut s.mode));
         let t0 = std::time::Instant::now();
-        let written = self.journal.record(&Entry { key, candidate, mode, held, spent });
+        let written = self.journal.record(&Entry { key, held, candidate, mode, spent });
         if std::env::var_os("DCONE_TRACE_JOURNAL").is_some() {
             self.out.log(&format!("  journal: entry written in {:.3} s", t0.elapsed().as_secs_f64()));
         }
