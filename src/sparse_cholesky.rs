@@ -276,6 +276,35 @@ impl Cholesky {
         true
     }
 
+    /// The negative pivots of an `L D L^T` factor: by Sylvester's law of
+    /// inertia, the factorized matrix's negative eigenvalues. None for an
+    /// `L L^T`, failed or single-precision factor.
+    pub fn negative_pivots(&self) -> Option<usize> {
+        if !self.ok || !self.ldlt || self.single {
+            return None;
+        }
+        let v = &self.factor;
+        Some(match self.symbolic.as_ref()?.raw() {
+            SymbolicCholeskyRaw::Supernodal(sn) => {
+                let (begin, end, cpv) = (sn.supernode_begin(), sn.supernode_end(), sn.col_ptr_for_val());
+                (0..sn.n_supernodes())
+                    .map(|s| {
+                        let nc = (end[s] - begin[s]) as usize;
+                        let nr = nc + sn.supernode(s).pattern().len();
+                        // D on the diagonal of the column-major (nr x nc) block
+                        (0..nc).filter(|&j| v[cpv[s] as usize + j * nr + j] < 0.0).count()
+                    })
+                    .sum()
+            }
+            SymbolicCholeskyRaw::Simplicial(si) => {
+                let (cp, ri) = (si.col_ptr(), si.row_idx());
+                (0..si.nrows())
+                    .filter(|&c| (cp[c] as usize..cp[c + 1] as usize).find(|&k| ri[k] as usize == c).is_some_and(|k| v[k] < 0.0))
+                    .count()
+            }
+        })
+    }
+
     /// True while the values are single precision ([`Cholesky::demote`]).
     pub fn is_single(&self) -> bool {
         self.single
@@ -359,5 +388,61 @@ mod tests {
         assert!(res < 1e-6, "residual {res:e}");
         assert!(c.factor(&mut h, 0.5, &x));
         assert_eq!(solve(&mut c), y64, "the next factorization is double precision again");
+    }
+
+    /// `L (x) I_3 + I (x) B - shift I`: the 5-point Laplacian `L` of an
+    /// `m x m` grid (Dirichlet) for each coordinate of a vertex, the three
+    /// coupled at every vertex by `B` (both triangles stored); the positions;
+    /// and the count of its negative eigenvalues, the sums
+    /// `beta_b + 4 - 2 cos(j pi / (m + 1)) - 2 cos(k pi / (m + 1))` below
+    /// `shift` (`beta` the eigenvalues of `B`: the two terms commute).
+    fn laplacians(m: usize, shift: f64) -> (SparseColMat<u32, f64>, Vec<f64>, usize) {
+        const B: [[f64; 3]; 3] = [[0.5, 0.3, 0.2], [0.3, 1.0, 0.1], [0.2, 0.1, 1.7]];
+        let id = |i: usize, j: usize| i * m + j;
+        let (mut t, mut x) = (Vec::new(), Vec::new());
+        for i in 0..m {
+            for j in 0..m {
+                x.extend([i as f64, j as f64, 0.0]);
+                let v = id(i, j);
+                for a in 0..3 {
+                    for b in 0..3 {
+                        let diagonal = if a == b { 4.0 - shift } else { 0.0 };
+                        t.push(Triplet::new((3 * v + a) as u32, (3 * v + b) as u32, B[a][b] + diagonal));
+                    }
+                    for (p, q) in [(i + 1, j), (i, j + 1)] {
+                        if p < m && q < m {
+                            let u = id(p, q);
+                            t.push(Triplet::new((3 * u + a) as u32, (3 * v + a) as u32, -1.0));
+                            t.push(Triplet::new((3 * v + a) as u32, (3 * u + a) as u32, -1.0));
+                        }
+                    }
+                }
+            }
+        }
+        let c = |j: usize| 2.0 * (j as f64 * std::f64::consts::PI / (m + 1) as f64).cos();
+        let beta = nalgebra::SymmetricEigen::new(nalgebra::Matrix3::from_fn(|a, b| B[a][b])).eigenvalues;
+        let negative = beta.iter().map(|&bb| (1..=m).flat_map(|j| (1..=m).map(move |k| (j, k))).filter(|&(j, k)| bb + 4.0 - c(j) - c(k) < shift).count()).sum();
+        let n = 3 * m * m;
+        (SparseColMat::try_new_from_triplets(n, n, &t).unwrap(), x, negative)
+    }
+
+    #[test]
+    fn an_ldlt_factor_counts_the_negative_eigenvalues() {
+        use faer::sparse::linalg::cholesky::SymbolicCholeskyRaw;
+        let mut kinds = std::collections::BTreeSet::new();
+        for (m, shift) in [(3, 0.0), (3, 1.93), (3, 4.31), (40, 0.0), (40, 0.77), (40, 3.13)] {
+            let (mut h, x, want) = laplacians(m, shift);
+            let mut c = Cholesky::default();
+            assert!(c.factor_ldlt(&mut h, 0.0, &x), "m = {m}, shift {shift}");
+            kinds.insert(matches!(c.symbolic.as_ref().unwrap().raw(), SymbolicCholeskyRaw::Supernodal(_)));
+            assert_eq!(c.negative_pivots(), Some(want), "m = {m}, shift {shift}");
+            assert!(shift == 0.0 || want > 0, "the shift {shift} makes no eigenvalue negative");
+            // an L L^T says nothing
+            if want == 0 {
+                assert!(c.factor(&mut h, 0.0, &x));
+                assert_eq!(c.negative_pivots(), None);
+            }
+        }
+        assert_eq!(kinds.len(), 2, "both layouts, simplicial and supernodal, met: {kinds:?}");
     }
 }

@@ -224,7 +224,10 @@ pub fn analyze_reusing(p: &Problem, x: &[f64], all: bool, chol: Cholesky) -> Res
         if !ldlt_first {
             p.count_factorization();
         }
-        if chol.factor_ldlt(&mut h, 0.0, x) && solves_accurately(&h, &mut chol) {
+        // (an L D L^T with no negative pivot factors a definite matrix, by
+        // Sylvester's law of inertia: there is no saddle to look for, where
+        // Lanczos for a negative value ran its 21 steps to give up)
+        if chol.factor_ldlt(&mut h, 0.0, x) && solves_accurately(&h, &mut chol) && chol.negative_pivots() != Some(0) {
             // the indefinite inverse: the negative eigenvalue nearest zero,
             // trusted when converged, confirmed by its Rayleigh quotient and
             // beyond the saddle tolerance (else the shifted factorization
@@ -365,6 +368,7 @@ pub fn restricted_lowest(p: &Problem, x: &[f64], chol: Cholesky) -> (Option<Stab
         return (None, chol);
     }
     let shift = definite_shift.unwrap_or(0.0);
+    let chol_negative = chol.negative_pivots();
     let n = x.len();
     let cell = std::cell::RefCell::new(chol);
     let found = {
@@ -384,7 +388,7 @@ pub fn restricted_lowest(p: &Problem, x: &[f64], chol: Cholesky) -> (Option<Stab
         // value beyond the tolerance that Lanczos did not confirm (not
         // converged, or a non-negative Rayleigh quotient), whose sector's
         // stability is then unknown, not the smallest positive eigenvalue
-        let negative = if definite_shift.is_none() {
+        let negative = if definite_shift.is_none() && chol_negative != Some(0) {
             let (theta, mode, k, residual) = lanczos(n, 60, &op, &restrict, Wanted::MostNegative);
             if theta < 0.0 && 1.0 / theta < -SADDLE_TOLERANCE {
                 // (the Rayleigh quotient, a product, only for a negative value)
