@@ -33,6 +33,8 @@ pub struct Cholesky {
     shift: f64,
     /// The last factorization was `L D L^T` (no pivoting; indefinite allowed), not `L L^T`.
     ldlt: bool,
+    /// Its negative pivots (the matrix's negative eigenvalues); 0 for an `L L^T`.
+    negative: usize,
     /// The vertex order of the symbolic analysis, and one to use for the
     /// next analysis instead of computing it (a resumed run's).
     order: Vec<u32>,
@@ -46,10 +48,6 @@ pub struct Cholesky {
     /// second-order check: fingerprints of the state and of the free
     /// coordinates); cleared by every factorization.
     pub tag: Option<(u64, u64)>,
-    /// The last second-order check that factorized into this found its
-    /// Hessian indefinite, a saddle confirmed from its `L D L^T`
-    /// ([`crate::stability::analyze_reusing`]): the next tries `L D L^T` first.
-    pub check_indefinite: bool,
     /// What the values are a factorization of ([`Made`]); None after a failed one.
     made: Option<Made>,
 }
@@ -171,6 +169,7 @@ impl Cholesky {
             sym.factorize_numeric_llt(&mut self.factor, a, Side::Lower, LltRegularization::default(), Par::Seq, stack, Default::default()).is_ok()
         };
         drop(_t);
+        self.negative = if self.ok && ldlt { self.count_negative_pivots() } else { 0 };
         if shift != 0.0 {
             let val = h.val_mut();
             self.diagonal.iter().zip(&saved).for_each(|(&k, &v)| val[k] = v);
@@ -201,10 +200,11 @@ impl Cholesky {
         c.factor_as(h, made.shift, &made.x, made.ldlt).then_some(c)
     }
 
-    /// The shift of the last factorization when it succeeded (its values
-    /// are a factor of `H + shift I` at some earlier state), else None.
+    /// The shift of the last factorization when it succeeded and `H +
+    /// shift I` was positive definite (its values are an `L L^T`, or an `L D
+    /// L^T` with no negative pivot, of it at some earlier state), else None.
     pub fn factored_shift(&self) -> Option<f64> {
-        (self.ok && !self.ldlt).then_some(self.shift)
+        (self.ok && self.negative == 0).then_some(self.shift)
     }
 
     /// The last factorization succeeded and was of the Hessian itself, not
@@ -218,9 +218,10 @@ impl Cholesky {
         self.ok
     }
 
-    /// True when the last factorization was an (indefinite) `L D L^T`.
-    pub fn is_ldlt(&self) -> bool {
-        self.ldlt
+    /// True when the last factorization was an `L D L^T` of an indefinite
+    /// matrix (a negative pivot).
+    pub fn is_indefinite(&self) -> bool {
+        self.ok && self.negative > 0
     }
 
     /// Solves `(H + s I) x = b` in place with the last successful factor.
@@ -257,19 +258,36 @@ impl Cholesky {
     /// one, which no eigenvalue, tangent or chord step should be read from,
     /// so `tag` is cleared. True when the values are (now) single precision.
     pub fn demote(&mut self) -> bool {
-        if self.single || !self.ok || self.ldlt {
+        if self.single || !self.ok || self.negative > 0 {
             return self.single;
         }
         let Some(sym) = self.symbolic.as_ref() else { return false };
-        if !matches!(sym.raw(), SymbolicCholeskyRaw::Supernodal(_)) || sym.perm().is_none() {
-            return false;
-        }
+        let (SymbolicCholeskyRaw::Supernodal(sn), true) = (sym.raw(), sym.perm().is_some()) else { return false };
         // value i (bytes 8i..8i+8) becomes bytes 4i..4i+4: written only over
-        // values already read
+        // values already read; a definite L D L^T becomes the L L^T
+        // `L sqrt(D)` on the way (column j scaled by sqrt(d_j), read before
+        // its column is written)
         let words: &mut [u32] = bytemuck::cast_slice_mut(&mut self.factor[..]);
-        for i in 0..words.len() / 2 {
-            let v = f64::from_ne_bytes(bytemuck::cast([words[2 * i], words[2 * i + 1]])) as f32;
-            words[i] = v.to_bits();
+        let read = |w: &[u32], i: usize| f64::from_ne_bytes(bytemuck::cast([w[2 * i], w[2 * i + 1]]));
+        if self.ldlt {
+            let (begin, end, cpv) = (sn.supernode_begin(), sn.supernode_end(), sn.col_ptr_for_val());
+            for s in 0..sn.n_supernodes() {
+                let nc = (end[s] - begin[s]) as usize;
+                let nr = nc + sn.supernode(s).pattern().len();
+                for j in 0..nc {
+                    let col = cpv[s] as usize + j * nr;
+                    let root = read(words, col + j).sqrt();
+                    for i in 0..nr {
+                        let v = if i == j { root } else { read(words, col + i) * root };
+                        words[col + i] = (v as f32).to_bits();
+                    }
+                }
+            }
+            self.ldlt = false;
+        } else {
+            for i in 0..words.len() / 2 {
+                words[i] = (read(words, i) as f32).to_bits();
+            }
         }
         self.single = true;
         self.tag = None;
@@ -280,11 +298,14 @@ impl Cholesky {
     /// inertia, the factorized matrix's negative eigenvalues. None for an
     /// `L L^T`, failed or single-precision factor.
     pub fn negative_pivots(&self) -> Option<usize> {
-        if !self.ok || !self.ldlt || self.single {
-            return None;
-        }
+        (self.ok && self.ldlt).then_some(self.negative)
+    }
+
+    /// The negative entries of `D` in a fresh `L D L^T`'s values.
+    fn count_negative_pivots(&self) -> usize {
         let v = &self.factor;
-        Some(match self.symbolic.as_ref()?.raw() {
+        let Some(sym) = self.symbolic.as_ref() else { return 0 };
+        match sym.raw() {
             SymbolicCholeskyRaw::Supernodal(sn) => {
                 let (begin, end, cpv) = (sn.supernode_begin(), sn.supernode_end(), sn.col_ptr_for_val());
                 (0..sn.n_supernodes())
@@ -302,7 +323,7 @@ impl Cholesky {
                     .filter(|&c| (cp[c] as usize..cp[c + 1] as usize).find(|&k| ri[k] as usize == c).is_some_and(|k| v[k] < 0.0))
                     .count()
             }
-        })
+        }
     }
 
     /// True while the values are single precision ([`Cholesky::demote`]).
@@ -444,5 +465,41 @@ mod tests {
             }
         }
         assert_eq!(kinds.len(), 2, "both layouts, simplicial and supernodal, met: {kinds:?}");
+    }
+
+    #[test]
+    fn a_definite_ldlt_serves_as_a_cholesky_factor_and_demotes_to_one() {
+        // positive definite (shift 0.2: the lowest eigenvalue is about 0.3);
+        // supernodal at m = 40
+        let (mut h, x, negative) = laplacians(40, 0.2);
+        assert_eq!(negative, 0);
+        let n = h.ncols();
+        let b: Vec<f64> = (0..n).map(|k| ((k * 31) % 17) as f64 - 8.0).collect();
+        let solved = |c: &mut Cholesky| {
+            let mut y = b.clone();
+            c.solve(&mut y);
+            y
+        };
+        let mut llt = Cholesky::default();
+        assert!(llt.factor(&mut h, 0.0, &x));
+        let want = solved(&mut llt);
+        let mut ldlt = Cholesky::default();
+        assert!(ldlt.factor_ldlt(&mut h, 0.0, &x));
+        // a definite factor: its shift is known, it is no saddle's
+        assert_eq!((ldlt.factored_shift(), ldlt.is_indefinite(), ldlt.negative_pivots()), (Some(0.0), false, Some(0)));
+        let scale = want.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let off = |y: &[f64]| y.iter().zip(&want).fold(0.0f64, |m, (a, b)| m.max((a - b).abs())) / scale;
+        assert!(off(&solved(&mut ldlt)) < 1e-12, "L D L^T against L L^T: {:e}", off(&solved(&mut ldlt)));
+        // demoted: L sqrt(D) in single precision, as close as the L L^T's own demotion
+        assert!(llt.demote() && ldlt.demote());
+        let (a, d) = (off(&solved(&mut llt)), off(&solved(&mut ldlt)));
+        assert!(d < 1e-5 && d < 10.0 * a.max(1e-7), "demoted: L D L^T {d:e}, L L^T {a:e}");
+        assert_eq!(ldlt.factored_shift(), Some(0.0));
+        // an indefinite one is never demoted, and has no definite shift
+        let (mut g, x, negative) = laplacians(40, 0.77);
+        assert!(negative > 0);
+        let mut c = Cholesky::default();
+        assert!(c.factor_ldlt(&mut g, 0.0, &x));
+        assert_eq!((c.factored_shift(), c.is_indefinite(), c.demote()), (None, true, false));
     }
 }

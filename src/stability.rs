@@ -3,11 +3,12 @@
 //! saddle.
 //!
 //! Method: Lanczos (full reorthogonalization) on the inverse Hessian,
-//! factorized once: by sparse Cholesky where `H` is positive definite (its
-//! largest eigenvalue `theta` gives `lambda_min = 1/theta`), else by `L D
-//! L^T` (the most negative `theta` gives the negative eigenvalue nearest
-//! zero: on an indefinite Hessian `lambda_min` is that one, the eigenvalue
-//! that crossed), else, where the unpivoted `L D L^T` is inaccurate, as
+//! factorized once by an unpivoted `L D L^T`, whose pivots give the
+//! Hessian's inertia (Sylvester's law): with none negative `H` is positive
+//! definite (the largest eigenvalue `theta` of its inverse gives `lambda_min
+//! = 1/theta`); else the most negative `theta` gives the negative eigenvalue
+//! nearest zero (on an indefinite Hessian `lambda_min` is that one, the
+//! eigenvalue that crossed); else, where the `L D L^T` is inaccurate, as
 //! `(H + s I)^-1` with a shift `s` that makes it definite. A few dozen
 //! solves, where Lanczos on `H` itself would need thousands of products
 //! (the spectrum spans 1e-2 to 1e7); converged on the Ritz residual.
@@ -183,13 +184,15 @@ pub fn analyze_factored(p: &Problem, x: &[f64], all: bool) -> Result<(Stability,
 /// analysis serves when the pattern is the same: one analysis for a run's
 /// checks and minimizations).
 ///
-/// Three factorizations, tried in turn: `H` itself by Cholesky (it is
-/// positive definite: Lanczos on `H^-1` gives the lowest eigenvalue, well
-/// separated as `1/lambda`); else `H` by `L D L^T` (indefinite: Lanczos on
-/// the indefinite `H^-1` gives the negative eigenvalue nearest zero, the one
-/// that crossed, as sharply), accepted when a solve's residual is small;
-/// else `H + s I` by Cholesky with the smallest `s` of a schedule that
-/// works. A shift far above `|lambda|` squeezes the soft eigenvalues
+/// One factorization in most cases: `H` by `L D L^T`; with no negative
+/// pivot `H` is positive definite (Lanczos on `H^-1` gives the lowest
+/// eigenvalue, well separated as `1/lambda`, and the factor serves the
+/// tangent and the next minimization as a Cholesky factor would); else
+/// Lanczos on the indefinite `H^-1` gives the negative eigenvalue nearest
+/// zero, the one that crossed, as sharply, accepted when a solve's residual
+/// is small. Else (a zero pivot, an inaccurate solve, a negative value
+/// within the saddle tolerance) `H + s I` by Cholesky with the smallest `s`
+/// of a schedule that works. A shift far above `|lambda|` squeezes the soft eigenvalues
 /// together (`1/(lambda_i + s)`) so that Lanczos cannot tell them apart:
 /// a saddle with `lambda = -1e-5` beside a mode at `4e-4` under a shift of
 /// 1.7 (R = 100) was reported as a minimum with `lambda = +4e-4`.
@@ -215,90 +218,84 @@ pub fn analyze_reusing(p: &Problem, x: &[f64], all: bool, chol: Cholesky) -> Res
         let c = dot(v, &r);
         v.iter_mut().zip(&r).for_each(|(vi, ri)| *vi -= c * ri);
     };
-    // where the last check here was a saddle (a branch that keeps the mirror
-    // with its orientation mode below zero, the trials past a branch's end),
-    // the L L^T would fail, most often at the last supernode: L D L^T first
-    let ldlt_first = std::mem::take(&mut chol.check_indefinite);
+    // one unshifted L D L^T: by Sylvester's law of inertia its pivots say
+    // whether H is positive definite (then its values serve as a Cholesky
+    // factor's would) or has negative eigenvalues (an L L^T tried first
+    // failed there, most often at its last supernode, at nearly the cost of
+    // a whole factorization)
     p.count_factorization();
-    if ldlt_first || !chol.factor(&mut h, 0.0, x) {
-        if !ldlt_first {
-            p.count_factorization();
-        }
-        // (an L D L^T with no negative pivot factors a definite matrix, by
-        // Sylvester's law of inertia: there is no saddle to look for, where
-        // Lanczos for a negative value ran its 21 steps to give up)
-        if chol.factor_ldlt(&mut h, 0.0, x) && solves_accurately(&h, &mut chol) && chol.negative_pivots() != Some(0) {
-            // the indefinite inverse: the negative eigenvalue nearest zero,
-            // trusted when converged, confirmed by its Rayleigh quotient and
-            // beyond the saddle tolerance (else the shifted factorization
-            // below decides, which finds the lowest eigenvalue)
-            let cell = std::cell::RefCell::new(std::mem::take(&mut chol));
-            let found = {
-                let (op, op_rot) = compressed(&cell, &r);
-                let (theta, mode, k, residual) = lanczos(n, steps, &op_rot, &proj_rot, Wanted::MostNegative);
-                let mut hv = vec![0.0; n];
-                p.hvp(x, &mode, &mut hv);
-                let confirmed = confirms_saddle(theta, residual, dot(&mode, &hv));
-                confirmed.then(|| {
-                    let lambda_min_all = if all {
-                        let t = lanczos(n, steps, &op, &proj_free, Wanted::MostNegative).0;
-                        if t < 0.0 { 1.0 / t } else { 1.0 / theta }
-                    } else {
-                        f64::NAN
-                    };
-                    Stability { lambda_min: 1.0 / theta, lambda_min_all, lambda_rotation, shift: 0.0, steps: k, residual, mode }
-                })
-            };
-            chol = cell.into_inner();
-            if let Some(stability) = found {
-                chol.tag = Some(crate::sparse_cholesky::fingerprint(x, &p.free));
-                chol.check_indefinite = true;
-                return Ok((stability, chol));
-            }
-        }
-        // no saddle after all: the unshifted L L^T that the order without
-        // the hint tries first (the same result, one factorization more)
-        if ldlt_first {
-            p.count_factorization();
-            if chol.factor(&mut h, 0.0, x) {
-                drop(h);
-                return Ok(definite(p, x, n, steps, chol, 0.0, all, lambda_rotation, &r, &proj_free, &proj_rot));
-            }
-        }
-        // not a saddle beyond the tolerance, but singular to round-off (a
-        // near-symmetry of the lattice, the crossing of a symmetry breaking):
-        // a shift just above the tolerance makes it definite and keeps
-        // 1/(lambda + s) far from the next eigenvalues, where the schedule
-        // below (from 1e-6 diag, about 2 on the paper's sheet) squeezed them
-        // together: there such checks stopped at 60 Lanczos steps and
-        // reported the next eigenvalue, 2.3e-4 for 1e-10
-        let small = 10.0 * SADDLE_TOLERANCE;
-        if small < 1e-6 * diag {
-            p.count_factorization();
-            if chol.factor(&mut h, small, x) {
-                drop(h);
-                return Ok(definite(p, x, n, steps, chol, small, all, lambda_rotation, &r, &proj_free, &proj_rot));
-            }
-        }
-        // 1e-6 diag * 4^15 = 1.07e3 diag: a bounded schedule
-        let mut shift = 1e-6 * diag.max(1e-300);
-        for tries in 0.. {
-            p.count_factorization();
-            if chol.factor(&mut h, shift, x) {
-                break;
-            }
-            shift *= 4.0;
-            if tries >= 16 || !(shift <= 1e3 * diag) {
-                return Err(format!("the Hessian did not become positive definite with shifts up to {shift:e}"));
-            }
-        }
+    let factored = chol.factor_ldlt(&mut h, 0.0, x);
+    if factored && chol.negative_pivots() == Some(0) {
+        // the Hessian is not needed past its factor: free it before the
+        // Lanczos basis (up to 60 vectors of n values) is built
         drop(h);
-        return Ok(definite(p, x, n, steps, chol, shift, all, lambda_rotation, &r, &proj_free, &proj_rot));
+        return Ok(definite(p, x, n, steps, chol, 0.0, all, lambda_rotation, &r, &proj_free, &proj_rot));
     }
-    // the Hessian is not needed past its factor: free it before the Lanczos
-    // basis (up to 60 vectors of n values) is built
+    if factored && solves_accurately(&h, &mut chol) {
+        // the indefinite inverse: the negative eigenvalue nearest zero,
+        // trusted when converged, confirmed by its Rayleigh quotient and
+        // beyond the saddle tolerance (else the shifted factorization
+        // below decides, which finds the lowest eigenvalue)
+        let cell = std::cell::RefCell::new(std::mem::take(&mut chol));
+        let found = {
+            let (op, op_rot) = compressed(&cell, &r);
+            let (theta, mode, k, residual) = lanczos(n, steps, &op_rot, &proj_rot, Wanted::MostNegative);
+            let mut hv = vec![0.0; n];
+            p.hvp(x, &mode, &mut hv);
+            let confirmed = confirms_saddle(theta, residual, dot(&mode, &hv));
+            confirmed.then(|| {
+                let lambda_min_all = if all {
+                    let t = lanczos(n, steps, &op, &proj_free, Wanted::MostNegative).0;
+                    if t < 0.0 { 1.0 / t } else { 1.0 / theta }
+                } else {
+                    f64::NAN
+                };
+                Stability { lambda_min: 1.0 / theta, lambda_min_all, lambda_rotation, shift: 0.0, steps: k, residual, mode }
+            })
+        };
+        chol = cell.into_inner();
+        if let Some(stability) = found {
+            chol.tag = Some(crate::sparse_cholesky::fingerprint(x, &p.free));
+            return Ok((stability, chol));
+        }
+    }
+    // the L D L^T met a zero pivot: the unshifted L L^T
+    if !factored {
+        p.count_factorization();
+        if chol.factor(&mut h, 0.0, x) {
+            drop(h);
+            return Ok(definite(p, x, n, steps, chol, 0.0, all, lambda_rotation, &r, &proj_free, &proj_rot));
+        }
+    }
+    // not a saddle beyond the tolerance, but singular to round-off (a
+    // near-symmetry of the lattice, the crossing of a symmetry breaking):
+    // a shift just above the tolerance makes it definite and keeps
+    // 1/(lambda + s) far from the next eigenvalues, where the schedule
+    // below (from 1e-6 diag, about 2 on the paper's sheet) squeezed them
+    // together: there such checks stopped at 60 Lanczos steps and
+    // reported the next eigenvalue, 2.3e-4 for 1e-10
+    let small = 10.0 * SADDLE_TOLERANCE;
+    if small < 1e-6 * diag {
+        p.count_factorization();
+        if chol.factor(&mut h, small, x) {
+            drop(h);
+            return Ok(definite(p, x, n, steps, chol, small, all, lambda_rotation, &r, &proj_free, &proj_rot));
+        }
+    }
+    // 1e-6 diag * 4^15 = 1.07e3 diag: a bounded schedule
+    let mut shift = 1e-6 * diag.max(1e-300);
+    for tries in 0.. {
+        p.count_factorization();
+        if chol.factor(&mut h, shift, x) {
+            break;
+        }
+        shift *= 4.0;
+        if tries >= 16 || !(shift <= 1e3 * diag) {
+            return Err(format!("the Hessian did not become positive definite with shifts up to {shift:e}"));
+        }
+    }
     drop(h);
-    Ok(definite(p, x, n, steps, chol, 0.0, all, lambda_rotation, &r, &proj_free, &proj_rot))
+    Ok(definite(p, x, n, steps, chol, shift, all, lambda_rotation, &r, &proj_free, &proj_rot))
 }
 
 type Op<'a> = Box<dyn Fn(&[f64]) -> Vec<f64> + 'a>;
@@ -353,7 +350,7 @@ fn confirms_saddle(theta: f64, residual: f64, rayleigh: f64) -> bool {
 /// axis, `run.keep_mirror`), at `x`, from `chol`, the unshifted factor
 /// (`L L^T` or `L D L^T`) of the full Hessian there that
 /// [`analyze_reusing`] left, or its `L L^T` of `H + shift I`: no
-/// factorization. Lanczos on the restricted inverse: from an `L D L^T`,
+/// factorization. Lanczos on the restricted inverse: from an indefinite `L D L^T`,
 /// first for a negative eigenvalue (confirmed as in [`analyze_reusing`]:
 /// converged, a negative Rayleigh quotient, below `-SADDLE_TOLERANCE`);
 /// else for the largest inverse eigenvalue, the restricted Hessian's lowest
@@ -362,13 +359,12 @@ fn confirms_saddle(theta: f64, residual: f64, rayleigh: f64) -> bool {
 /// tolerance that it cannot confirm (the caller then keeps the state a
 /// saddle). `lambda_min_all` is left NaN.
 pub fn restricted_lowest(p: &Problem, x: &[f64], chol: Cholesky) -> (Option<Stability>, Cholesky) {
-    // an L L^T of H + shift I (definite), or an unshifted L D L^T
+    // a factor of a definite H + shift I, or an unshifted indefinite L D L^T
     let definite_shift = chol.factored_shift();
     if definite_shift.is_none() && !chol.unshifted() {
         return (None, chol);
     }
     let shift = definite_shift.unwrap_or(0.0);
-    let chol_negative = chol.negative_pivots();
     let n = x.len();
     let cell = std::cell::RefCell::new(chol);
     let found = {
@@ -388,7 +384,7 @@ pub fn restricted_lowest(p: &Problem, x: &[f64], chol: Cholesky) -> (Option<Stab
         // value beyond the tolerance that Lanczos did not confirm (not
         // converged, or a non-negative Rayleigh quotient), whose sector's
         // stability is then unknown, not the smallest positive eigenvalue
-        let negative = if definite_shift.is_none() && chol_negative != Some(0) {
+        let negative = if definite_shift.is_none() {
             let (theta, mode, k, residual) = lanczos(n, 60, &op, &restrict, Wanted::MostNegative);
             if theta < 0.0 && 1.0 / theta < -SADDLE_TOLERANCE {
                 // (the Rayleigh quotient, a product, only for a negative value)

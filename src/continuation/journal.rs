@@ -39,7 +39,7 @@ pub enum Held {
     Check(Vec<u32>),
     /// Another (a minimizer's, of the Hessian at one of its iterates, maybe
     /// shifted): what it factorized, and the factor's state besides its values.
-    Factor { made: crate::sparse_cholesky::Made, order: Vec<u32>, single: bool, tag: Option<(u64, u64)>, check_indefinite: bool },
+    Factor { made: crate::sparse_cholesky::Made, order: Vec<u32>, single: bool, tag: Option<(u64, u64)> },
     /// One a resumed run cannot rebuild (a failed factorization's, or
     /// one of a matrix other than the evaluation's Hessian).
     Other,

@@ -190,7 +190,7 @@ impl<'o> Runner<'o> {
             *self.settings.factor.borrow_mut() = None;
             let chol = match held {
                 Held::Check(order) => rebuild_factor(&self.model, &self.settings, &x, &target, order),
-                Held::Factor { made, order, single, tag, check_indefinite } => {
+                Held::Factor { made, order, single, tag } => {
                     let p = problem(&self.model, &self.settings, &target);
                     self.model.refresh(&made.x);
                     let mut h = p.hessian(&made.x);
@@ -200,7 +200,6 @@ impl<'o> Runner<'o> {
                             c.demote();
                         }
                         c.tag = tag;
-                        c.check_indefinite = check_indefinite;
                     } else {
                         self.out.log("  the replayed evaluation's factor could not be rebuilt (another matrix): the run goes on without it");
                     }
@@ -220,7 +219,7 @@ impl<'o> Runner<'o> {
             None => Held::Nothing,
             Some(f) if self.spec.stability && c.stability.is_some() && f.tag == Some(here) => Held::Check(f.vertex_order().to_vec()),
             Some(f) => match f.made() {
-                Some(made) if !arclength => Held::Factor { made: made.clone(), order: f.vertex_order().to_vec(), single: f.is_single(), tag: f.tag, check_indefinite: f.check_indefinite },
+                Some(made) if !arclength => Held::Factor { made: made.clone(), order: f.vertex_order().to_vec(), single: f.is_single(), tag: f.tag },
                 _ => Held::Other,
             },
         };

@@ -287,7 +287,7 @@ pub fn tangent(p: &Problem, chol: &mut crate::sparse_cholesky::Cholesky, shift: 
     project(&mut b);
     let b_norm = norm(&b);
     let mut t = vec![0.0; n];
-    if b_norm > 0.0 && chol.is_ldlt() {
+    if b_norm > 0.0 && chol.is_indefinite() {
         // an indefinite Hessian's exact L D L^T (a saddle's branch): solve directly, one refinement
         let residual = |t: &[f64]| -> Vec<f64> {
             let mut ht = vec![0.0; n];

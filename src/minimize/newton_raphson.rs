@@ -64,7 +64,7 @@ impl Minimizer for NewtonRaphson {
         // this iterate's Hessian otherwise. (A shifted factor's step along a
         // mode whose eigenvalue is below the shift, the one going unstable in
         // a bracket, points away from the saddle.)
-        let exact = self.cholesky.factored_ok() && (self.cholesky.is_ldlt() || self.cholesky.factored_shift() == Some(0.0));
+        let exact = self.cholesky.factored_ok() && (self.cholesky.is_indefinite() || self.cholesky.factored_shift() == Some(0.0));
         let handed = s.iteration == 0 && self.cholesky.tag.is_some_and(|(_, free)| free == crate::sparse_cholesky::free_fingerprint(&p.free));
         let chord = exact && (handed || (s.iteration > 0 && self.reuse));
         self.reuse = false;
