@@ -31,7 +31,8 @@ pub struct Cholesky {
     ok: bool,
     /// The shift of the last successful factorization.
     shift: f64,
-    /// The last factorization was `L D L^T` (no pivoting; indefinite allowed), not `L L^T`.
+    /// The values are an `L D L^T` (no pivoting; indefinite allowed), not
+    /// an `L L^T` (a definite one demoted is `L sqrt(D)`, an `L L^T`).
     ldlt: bool,
     /// Its negative pivots (the matrix's negative eigenvalues); 0 for an `L L^T`.
     negative: usize,
@@ -249,8 +250,8 @@ impl Cholesky {
         }
     }
 
-    /// Stores the values of a successful supernodal `L L^T` factor in single
-    /// precision, in place (the first half of the same buffer: no memory
+    /// Stores the values of a successful supernodal `L L^T` factor (or of a
+    /// definite `L D L^T`, as `L sqrt(D)`) in single precision, in place (the first half of the same buffer: no memory
     /// is added), so that its solves read half the bytes
     /// ([`crate::mixed_solve`]); the next factorization stores them in double
     /// precision again. For a factor that preconditions CG only: its solves
@@ -469,7 +470,7 @@ mod tests {
 
     #[test]
     fn a_definite_ldlt_serves_as_a_cholesky_factor_and_demotes_to_one() {
-        // positive definite (shift 0.2: the lowest eigenvalue is about 0.3);
+        // positive definite (shift 0.2: the lowest eigenvalue is about 0.16);
         // supernodal at m = 40
         let (mut h, x, negative) = laplacians(40, 0.2);
         assert_eq!(negative, 0);

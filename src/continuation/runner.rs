@@ -92,6 +92,9 @@ pub struct Runner<'o> {
 /// (`tests/run_cli.rs`).
 pub const EXIT_IN_BRACKET: &str = "DCONE_EXIT_IN_BRACKET";
 
+/// The journal entries' format, part of their keys.
+const JOURNAL_FORMAT: u64 = 2;
+
 /// The check's factor at `x` for `target`, rebuilt in the vertex order
 /// `order` (a resumed run's, identical to the one the interrupted run held).
 fn rebuild_factor(model: &Model, settings: &Settings, x: &[f64], target: &Target, order: Vec<u32>) -> Option<crate::sparse_cholesky::Cholesky> {
@@ -163,6 +166,9 @@ impl<'o> Runner<'o> {
             .word(self.settings.params.max_iterations as u64)
             .word(self.settings.stationary.get() as u64)
             .f64s(neutral.as_ref().map_or(&[][..], |n| n.mode()))
+            // the entries' format: 2 since `Held::Factor` lost its
+            // `check_indefinite` (an older entry must not be decoded as one)
+            .word(JOURNAL_FORMAT)
             .finish()
     }
 
@@ -455,6 +461,7 @@ impl<'o> Runner<'o> {
         let max_iterations = self.settings.params.max_iterations;
         self.settings.params.max_iterations = trial::CORRECTOR_ITERATIONS;
         self.settings.stationary.set(true);
+        let t0 = std::time::Instant::now();
         let c = self.evaluate(start, target, branch, Some(reach));
         self.settings.stationary.set(false);
         self.settings.params.max_iterations = max_iterations;
@@ -463,7 +470,7 @@ impl<'o> Runner<'o> {
         if c.converged() && c.stability.is_some() && c.moved <= reach {
             return Some(c);
         }
-        self.out.log(&format!("  Newton-Raphson from the prediction: {} after {} it ({}); minimizing", c.report.status.key(), c.report.iterations, c.report.message));
+        self.out.log(&format!("  Newton-Raphson from the prediction: {} after {} it ({}, {:.2} s); minimizing", c.report.status.key(), c.report.iterations, c.report.message, t0.elapsed().as_secs_f64()));
         None
     }
 

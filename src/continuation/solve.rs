@@ -244,8 +244,8 @@ pub fn descend_along(model: &mut Model, target: &Target, x: &[f64], v: &[f64], s
 /// computed: with `shift = 0` it solves the system directly; with a shift
 /// (the Hessian is indefinite only along the near-symmetry of rotation about
 /// z, as on the quickstart branch) it preconditions conjugate gradients on
-/// the complement of that rotation; with an `L D L^T` factor (an indefinite
-/// Hessian, [`crate::stability::analyze_reusing`]) it solves directly. With
+/// the complement of that rotation; with the `L D L^T` of an indefinite
+/// Hessian ([`crate::stability::analyze_reusing`]) it solves directly. With
 /// `neutral`, the check's eigenvector of a numerically neutral eigenvalue
 /// ([`crate::stability::Stability::is_neutral`]), the tangent is taken on its
 /// complement: its component along it is the round-off of `1/lambda`
