@@ -98,6 +98,19 @@ pub(crate) fn fnv_step(h: u64, word: u64) -> u64 {
     (h ^ word).wrapping_mul(0x100000001b3)
 }
 
+/// The columns of a supernodal factor's values in order, as (where the
+/// column starts, its index `j` in its supernode, the supernode block's
+/// rows `nr`): supernode `s`'s values are one column-major `nr x nc` block
+/// at `col_ptr_for_val[s]`, its diagonal at `start + j`.
+fn supernode_columns(sn: &faer::sparse::linalg::cholesky::supernodal::SymbolicSupernodalCholesky<u32>) -> impl Iterator<Item = (usize, usize, usize)> + '_ {
+    let (begin, end, cpv) = (sn.supernode_begin(), sn.supernode_end(), sn.col_ptr_for_val());
+    (0..sn.n_supernodes()).flat_map(move |s| {
+        let nc = (end[s] - begin[s]) as usize;
+        let nr = nc + sn.supernode(s).pattern().len();
+        (0..nc).map(move |j| (cpv[s] as usize + j * nr, j, nr))
+    })
+}
+
 fn req_bytes(r: StackReq) -> usize {
     r.size_bytes()
 }
@@ -251,8 +264,9 @@ impl Cholesky {
     }
 
     /// Stores the values of a successful supernodal `L L^T` factor (or of a
-    /// definite `L D L^T`, as `L sqrt(D)`) in single precision, in place (the first half of the same buffer: no memory
-    /// is added), so that its solves read half the bytes
+    /// definite `L D L^T`, as `L sqrt(D)`) in single precision, in place
+    /// (the first half of the same buffer: no memory is added), so that its
+    /// solves read half the bytes
     /// ([`crate::mixed_solve`]); the next factorization stores them in double
     /// precision again. For a factor that preconditions CG only: its solves
     /// are those of a matrix within about 1e-7 (relative) of the factored
@@ -271,17 +285,11 @@ impl Cholesky {
         let words: &mut [u32] = bytemuck::cast_slice_mut(&mut self.factor[..]);
         let read = |w: &[u32], i: usize| f64::from_ne_bytes(bytemuck::cast([w[2 * i], w[2 * i + 1]]));
         if self.ldlt {
-            let (begin, end, cpv) = (sn.supernode_begin(), sn.supernode_end(), sn.col_ptr_for_val());
-            for s in 0..sn.n_supernodes() {
-                let nc = (end[s] - begin[s]) as usize;
-                let nr = nc + sn.supernode(s).pattern().len();
-                for j in 0..nc {
-                    let col = cpv[s] as usize + j * nr;
-                    let root = read(words, col + j).sqrt();
-                    for i in 0..nr {
-                        let v = if i == j { root } else { read(words, col + i) * root };
-                        words[col + i] = (v as f32).to_bits();
-                    }
+            for (col, j, nr) in supernode_columns(sn) {
+                let root = read(words, col + j).sqrt();
+                for i in 0..nr {
+                    let v = if i == j { root } else { read(words, col + i) * root };
+                    words[col + i] = (v as f32).to_bits();
                 }
             }
             self.ldlt = false;
@@ -307,17 +315,8 @@ impl Cholesky {
         let v = &self.factor;
         let Some(sym) = self.symbolic.as_ref() else { return 0 };
         match sym.raw() {
-            SymbolicCholeskyRaw::Supernodal(sn) => {
-                let (begin, end, cpv) = (sn.supernode_begin(), sn.supernode_end(), sn.col_ptr_for_val());
-                (0..sn.n_supernodes())
-                    .map(|s| {
-                        let nc = (end[s] - begin[s]) as usize;
-                        let nr = nc + sn.supernode(s).pattern().len();
-                        // D on the diagonal of the column-major (nr x nc) block
-                        (0..nc).filter(|&j| v[cpv[s] as usize + j * nr + j] < 0.0).count()
-                    })
-                    .sum()
-            }
+            // D on the diagonal of each supernode's block
+            SymbolicCholeskyRaw::Supernodal(sn) => supernode_columns(sn).filter(|&(col, j, _)| v[col + j] < 0.0).count(),
             SymbolicCholeskyRaw::Simplicial(si) => {
                 let (cp, ri) = (si.col_ptr(), si.row_idx());
                 (0..si.nrows())

@@ -174,8 +174,9 @@ pub fn analyze_with(p: &Problem, x: &[f64], all: bool) -> Result<Stability, Stri
     analyze_factored(p, x, all).map(|(s, _)| s)
 }
 
-/// As [`analyze_with`], also returning the factor of `H + shift I`
-/// it used (an `L D L^T` or an `L L^T`) (the exact Hessian when `shift` is 0), for tangent predictors.
+/// As [`analyze_with`], also returning the factor (`L D L^T` or `L L^T`)
+/// of `H + shift I` it used (the exact Hessian when `shift` is 0), for
+/// tangent predictors.
 pub fn analyze_factored(p: &Problem, x: &[f64], all: bool) -> Result<(Stability, Cholesky), String> {
     analyze_reusing(p, x, all, Cholesky::default())
 }
@@ -192,10 +193,11 @@ pub fn analyze_factored(p: &Problem, x: &[f64], all: bool) -> Result<(Stability,
 /// zero, the one that crossed, as sharply, accepted when a solve's residual
 /// is small. Else (after a zero pivot, the unshifted `L L^T` first; an
 /// inaccurate solve; a negative value within the saddle tolerance) `H + s I`
-/// by Cholesky with the smallest `s` of a schedule that works. A shift far above `|lambda|` squeezes the soft eigenvalues
-/// together (`1/(lambda_i + s)`) so that Lanczos cannot tell them apart:
-/// a saddle with `lambda = -1e-5` beside a mode at `4e-4` under a shift of
-/// 1.7 (R = 100) was reported as a minimum with `lambda = +4e-4`.
+/// by Cholesky with the smallest `s` of a schedule that works. A shift far
+/// above `|lambda|` squeezes the soft eigenvalues together (`1/(lambda_i +
+/// s)`) so that Lanczos cannot tell them apart: a saddle with `lambda =
+/// -1e-5` beside a mode at `4e-4` under a shift of 1.7 (R = 100) was
+/// reported as a minimum with `lambda = +4e-4`.
 pub fn analyze_reusing(p: &Problem, x: &[f64], all: bool, chol: Cholesky) -> Result<(Stability, Cholesky), String> {
     let mut chol = chol;
     if !p.free.iter().any(|&f| f) {
