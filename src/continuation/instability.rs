@@ -3,9 +3,12 @@
 //! **Locate.** A step whose trial did not follow the branch brackets the
 //! branch's end between the last equilibrium of the branch (`lo`) and the
 //! failed trial (`hi`). The bracket shrinks by trials from `lo`: regula
-//! falsi (the ITP rule, [`Falsi`]) on lambda_min while `hi` is a saddle of the branch,
-//! bisection otherwise (lambda_min jumps where a contact enters or leaves
-//! the WCA cutoff, and past a fold there is no state of the branch at all).
+//! falsi (the ITP rule, [`Falsi`]) on lambda_min while `hi` is a saddle of
+//! the branch; where `hi` has no state of the branch (past a fold there is
+//! none at all), lambda_min's fall on the stable side extrapolated to zero
+//! ([`end_estimate`]: like the square root of the distance at a fold,
+//! linearly at a crossing); bisection otherwise (lambda_min jumps where a
+//! contact enters or leaves the WCA cutoff: [`bracket_rule`]).
 //! A verdict at `hi` that may only say the step was long (no state near the
 //! prediction) is tried again from every nearer `lo`: a branch that goes on
 //! through `hi` was only curved, and a different state found there on the
@@ -213,14 +216,29 @@ impl Falsi {
 
     /// The next trial inside `(h_lo, h_hi)`; by regula falsi only where `interpolate`.
     pub fn next(&mut self, h_lo: f64, h_hi: f64, interpolate: bool) -> f64 {
+        let rule = if interpolate { Next::Interpolate(self.lo, self.hi) } else { Next::Bisect };
+        self.next_by(h_lo, h_hi, rule)
+    }
+
+    /// The next trial inside `(h_lo, h_hi)` by `rule` ([`bracket_rule`]):
+    /// bisection; regula falsi on values at the ends (bisection where they
+    /// are unknown or of one sign); or a model's aim, only projected (the
+    /// model has placed it past the zero already).
+    pub fn next_by(&mut self, h_lo: f64, h_hi: f64, rule: Next) -> f64 {
         let w = h_hi - h_lo;
         let half = h_lo + 0.5 * w;
         let radius = (0.5 * self.tol * 2f64.powi(self.n_max - self.j) - 0.5 * w).max(0.0);
         self.j += 1;
-        let (a, b) = (self.lo, self.hi);
-        if !(interpolate && a.is_finite() && b.is_finite() && a * b < 0.0) {
-            return half;
-        }
+        let (a, b) = match rule {
+            Next::Interpolate(a, b) if a.is_finite() && b.is_finite() && a * b < 0.0 => (a, b),
+            Next::Aim(aim) if aim > h_lo && aim < h_hi => {
+                let radius = (0.5 * self.tol * 2f64.powi(self.n_max + AIM_SLACK - self.j) - 0.5 * w).max(0.0);
+                let toward = (half - aim).signum();
+                let h = if (aim - half).abs() <= radius { aim } else { half - toward * radius };
+                return h.clamp(h_lo + 1e-3 * w, h_hi - 1e-3 * w);
+            }
+            _ => return half,
+        };
         let falsi = h_lo + w * a / (a - b);
         let toward = (half - falsi).signum();
         let delta = 0.2 * w * w / self.w0;
@@ -229,6 +247,110 @@ impl Falsi {
         h.clamp(h_lo + 1e-3 * w, h_hi - 1e-3 * w)
     }
 }
+
+/// How a bracket picks its next trial ([`Falsi::next_by`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Next {
+    Bisect,
+    /// Regula falsi on these values at `lo` and `hi` (ITP).
+    Interpolate(f64, f64),
+    /// A model's estimate of the end, put past it.
+    Aim(f64),
+}
+
+/// The next trial's rule of a bracket with `lo` (`h_lo`, stable) and `hi`
+/// (`h_hi`), to close to `tol`:
+///
+/// - `hi` a saddle of the branch (`on_branch`; `lo` and `hi` their values of
+///   [`Candidate::falsi_lambda`]): regula falsi on lambda_min shifted by the
+///   saddle tolerance, since a state is a saddle only below
+///   `-SADDLE_TOLERANCE` (unshifted, a stable `lo` at lambda_min -4.4e-9
+///   beside the paper's symmetry breaking had the sign of `hi`, and the
+///   bracket bisected six trials of 13 to 25 s each to a zero it could
+///   have interpolated).
+/// - no state of the branch at `hi` (departed, elsewhere, failed): where
+///   lambda_min falls towards `hi` on the last stable points (`lambdas`),
+///   the end's estimate of [`end_estimate`], half a tolerance past it (and
+///   at most half a tolerance short of `hi`: the trial that closes the
+///   bracket if it is stable), so that it lands past the end as often as
+///   short of it; `overshot` such trials in a row having landed past the end
+///   since `lo` last moved, the estimate of a fold (lambda^2 linear, the
+///   lowest of the estimates), then bisection. An estimate outside the
+///   bracket is no model of it: bisection.
+pub fn bracket_rule(lambdas: &[(f64, f64)], h_lo: f64, lo: f64, h_hi: f64, hi: f64, on_branch: bool, tol: f64, overshot: usize) -> Next {
+    const S: f64 = crate::stability::SADDLE_TOLERANCE;
+    if on_branch {
+        return Next::Interpolate(lo + S, hi + S);
+    }
+    let estimate = match overshot {
+        0 => end_estimate(lambdas, true),
+        1 => end_estimate(lambdas, false),
+        _ => None,
+    };
+    match estimate.filter(|&e| e > h_lo && e < h_hi) {
+        Some(e) => Next::Aim((e + 0.5 * tol).min(h_hi - 0.5 * tol)),
+        None => Next::Bisect,
+    }
+}
+
+/// Where lambda_min along a branch reaches zero, from its last three known
+/// points (`lambdas`: h, lambda_min; NaN unknown): lambda^q through the last
+/// two extrapolated linearly, with `q` in [1, 2] such that the third last
+/// lies on the same line (`fit`), else q = 2. Near a fold lambda_min falls
+/// like the square root of the distance (q = 2), at a crossing linearly (q
+/// = 1); for lambda_min falling like any power between, the fit is exact,
+/// and q = 2 is the lowest estimate of them. None unless lambda_min is
+/// positive and falls over the three, or where the fit finds no such `q`
+/// (lambda_min curved otherwise: bisection is then as good; from two
+/// points the estimate was too poor, at R = 100 a symmetry breaking's
+/// bracket took 13 trials instead of 7).
+pub fn end_estimate(lambdas: &[(f64, f64)], fit: bool) -> Option<f64> {
+    let mut known: Vec<(f64, f64)> = lambdas.iter().copied().filter(|(h, l)| h.is_finite() && l.is_finite()).collect();
+    known.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let [.., (hm, lm), (h0, l0), (h1, l1)] = known[..] else {
+        return None;
+    };
+    if !(hm < h0 && h0 < h1 && l1 > 0.0 && l0 > l1 && lm > l0) {
+        return None;
+    }
+    let q = if fit { power_fit([(hm, lm), (h0, l0), (h1, l1)])? } else { 2.0 };
+    Some(h1 + (h1 - h0) / ((l0 / l1).powf(q) - 1.0))
+}
+
+/// The `q` in [1, 2] that puts the three points' `l^q` on one line (None
+/// where none near does).
+fn power_fit(p: [(f64, f64); 3]) -> Option<f64> {
+    let [(h0, l0), (h1, l1), (h2, l2)] = p;
+    // lambda^q at h2 on the line through the first two, less its own,
+    // scaled by the last lambda^q
+    let off = |q: f64| {
+        let (a, b, c) = ((l0 / l2).powf(q), (l1 / l2).powf(q), 1.0);
+        b + (b - a) * (h2 - h1) / (h1 - h0) - c
+    };
+    // (searched a little wider, so that an exact power at either end is found)
+    let (mut lo, mut hi) = (0.8, 2.5);
+    let (f_lo, f_hi) = (off(lo), off(hi));
+    if f_lo * f_hi > 0.0 {
+        return None;
+    }
+    for _ in 0..40 {
+        let m = 0.5 * (lo + hi);
+        if off(m) * f_lo > 0.0 {
+            lo = m;
+        } else {
+            hi = m;
+        }
+    }
+    Some((0.5 * (lo + hi)).clamp(1.0, 2.0))
+}
+
+/// A model's aim ([`Next::Aim`]) may stray farther from the midpoint than
+/// regula falsi's: the bracket then takes at most two trials more than
+/// bisection, not one (its estimates far from the end, from points far
+/// apart, are poor, and would use up the slack the close ones need: on a
+/// fold curved as sqrt(x) (1 + 0.8 x), 13 trials against 15, where bisection
+/// takes 14; unit tests).
+const AIM_SLACK: i32 = 2;
 
 struct Failure {
     h: f64,
@@ -314,6 +436,8 @@ impl Runner<'_> {
         let mut fails = vec![Failure { h: h_bad, c: bad, from: 0.0 }];
         let mut events = Vec::new();
         let mut trials = 0;
+        // model trials in a row past the end since lo last moved (bracket_rule)
+        let mut overshot = 0;
         let mut lambdas = self.branch_history();
         lambdas.push((0.0, lo.falsi));
         // regula falsi (ITP) on lambda_min while hi is a saddle of the
@@ -327,16 +451,24 @@ impl Runner<'_> {
                     break;
                 }
                 falsi.retarget(fails[0].h - lo.h, t);
-                let on_branch = fails[0].c.verdict == Verdict::Unstable && falsi.lo > 0.0 && falsi.hi < 0.0;
-                let h = falsi.next(lo.h, fails[0].h, on_branch);
+                let on_branch = fails[0].c.verdict == Verdict::Unstable;
+                let rule = bracket_rule(&lambdas, lo.h, falsi.lo, fails[0].h, falsi.hi, on_branch, t, overshot);
+                let h = falsi.next_by(lo.h, fails[0].h, rule);
                 let c = self.trial(&lo, h);
                 trials += 1;
                 if c.verdict != Verdict::Continues {
+                    overshot += matches!(rule, Next::Aim(_)) as usize;
                     falsi.hi = note_failure(&mut found, h, &c);
+                    // the first saddle of the branch at hi: regula falsi
+                    // from here on, its budget not spent by the trials before
+                    if c.verdict == Verdict::Unstable && !on_branch {
+                        falsi = Falsi::new(falsi.lo, falsi.hi, h - lo.h, t);
+                    }
                     fails.insert(0, Failure { h, c, from: lo.h });
                     continue;
                 }
                 falsi.lo = c.falsi_lambda();
+                overshot = 0;
                 lo = advance_to(&mut lambdas, &mut lo_cand, h, c);
                 // a verdict that may only say the step was long is tried again
                 // from an anchor at least four times as close
@@ -362,6 +494,7 @@ impl Runner<'_> {
                         return Located::Continues(r, events);
                     }
                     falsi = Falsi::new(r.falsi_lambda(), fails[0].c.falsi_lambda(), fails[0].h - hf, tol(&fails[0].c, fails[0].h, &lambdas));
+                    overshot = 0;
                     lo = advance_to(&mut lambdas, &mut lo_cand, hf, r);
                 }
             }
@@ -383,6 +516,7 @@ impl Runner<'_> {
                 return Located::Continues(f.c, events);
             }
             falsi = Falsi::new(f.c.falsi_lambda(), fails[0].c.falsi_lambda(), fails[0].h - f.h, tol(&fails[0].c, fails[0].h, &lambdas));
+            overshot = 0;
             lo = advance_to(&mut lambdas, &mut lo_cand, f.h, f.c);
         }
         self.state.events.extend(events);
@@ -1164,7 +1298,7 @@ impl Runner<'_> {
 
 #[cfg(test)]
 mod tests {
-    use super::{Falsi, Search};
+    use super::{bracket_rule, end_estimate, Falsi, Next, Search};
 
     /// Trials the rule takes to close a bracket of [0, 1] on `f` to `tol`.
     fn closes(f: impl Fn(f64) -> f64, tol: f64) -> (usize, f64, f64) {
@@ -1205,6 +1339,68 @@ mod tests {
         assert_eq!(Falsi::new(f64::NAN, -1.0, 1.0, 1e-3).next(0.0, 1.0, true), 0.5);
         assert!((Falsi::new(1.0, 2.0, 0.2, 1e-3).next(0.2, 0.4, true) - 0.3).abs() < 1e-15);
         assert!((Falsi::new(1.0, -2.0, 0.2, 1e-3).next(0.2, 0.4, false) - 0.3).abs() < 1e-15);
+    }
+
+    /// Trials a bracket of [0, 1] takes to close to `tol` around the end of
+    /// a branch at `end`, beyond which there is no state of it (the trials
+    /// there depart: no lambda_min), lambda_min known on the way (from h0 < 0).
+    fn closes_departing(lambda: impl Fn(f64) -> f64, end: f64, h0: f64, tol: f64) -> (usize, f64, f64) {
+        let (mut lo, mut hi) = (0.0, 1.0);
+        let mut lambdas = vec![(h0, lambda(h0)), (0.0, lambda(0.0))];
+        let mut falsi = Falsi::new(lambda(0.0), f64::NAN, 1.0, tol);
+        let (mut trials, mut overshot) = (0, 0);
+        while hi - lo > tol && trials < 100 {
+            let rule = bracket_rule(&lambdas, lo, falsi.lo, hi, f64::NAN, false, tol, overshot);
+            let m = falsi.next_by(lo, hi, rule);
+            trials += 1;
+            if m < end {
+                falsi.lo = lambda(m);
+                lambdas.push((m, lambda(m)));
+                lo = m;
+                overshot = 0;
+            } else {
+                hi = m;
+                overshot += matches!(rule, Next::Aim(_)) as usize;
+            }
+        }
+        (trials, lo, hi)
+    }
+
+    #[test]
+    fn a_departing_bracket_extrapolates_lambda_to_the_end() {
+        // bisection to 1e-4 takes 14 trials
+        let tol = 1e-4;
+        let fold = |x: f64| 2e-3 * x.max(0.0).sqrt();
+        let crossing = |x: f64| 3e-3 * x;
+        let power = |x: f64| 2e-3 * x.max(0.0).powf(0.75);
+        let curved_fold = |x: f64| 2e-3 * x.max(0.0).sqrt() * (1.0 + 0.8 * x);
+        let curved_crossing = |x: f64| 3e-3 * x * (1.0 + 2.0 * x);
+        for end in [0.62, 0.05, 0.97, 0.3] {
+            for h0 in [-1.0, -0.3, -0.05] {
+                let mut counts = Vec::new();
+                for (name, f) in [("fold", &fold as &dyn Fn(f64) -> f64), ("crossing", &crossing), ("power 3/4", &power), ("curved fold", &curved_fold), ("curved crossing", &curved_crossing)] {
+                    let (trials, lo, hi) = closes_departing(|h| f(end - h), end, h0, tol);
+                    assert!(lo <= end && end <= hi && hi - lo <= tol, "{name} at {end}: [{lo}, {hi}]");
+                    // never much beyond bisection
+                    assert!(trials <= 16, "{name} at {end}: {trials} trials");
+                    counts.push(trials);
+                }
+                // lambda_min as a power of the distance: under two thirds of
+                // bisection's trials; curved: under 12
+                assert!(counts[..3].iter().all(|&n| n <= 9) && counts[3..].iter().all(|&n| n <= 11), "{end} {h0}: {counts:?}");
+            }
+        }
+        // lambda_min rising towards hi, or unknown at lo: no model; an
+        // estimate beyond hi: bisection
+        assert_eq!(end_estimate(&[(-0.1, 3e-6), (0.0, 1e-6), (0.1, 2e-6)], true), None);
+        assert_eq!(end_estimate(&[(-0.1, 3e-6), (0.0, 1e-6), (0.1, f64::NAN)], true), None);
+        assert_eq!(bracket_rule(&[(0.0, 3e-6), (0.05, 2e-6), (0.1, 1e-6)], 0.1, 1e-6, 0.11, f64::NAN, false, 1e-3, 0), Next::Bisect);
+        // a fold: exact from any three points
+        let e = end_estimate(&[(0.0, fold(0.6)), (0.1, fold(0.5)), (0.3, fold(0.3))], true).unwrap();
+        assert!((e - 0.6).abs() < 1e-12, "{e}");
+        // a stable lo inside the saddle tolerance interpolates against a saddle hi
+        let Next::Interpolate(a, b) = bracket_rule(&[], 0.0, -4.4e-9, 1.0, -4.8e-7, true, 1e-3, 0) else { panic!() };
+        assert!(a > 0.0 && b < 0.0);
     }
 
     fn search(lambdas: &[(f64, f64)], h_hi: f64) -> Search {
