@@ -459,11 +459,6 @@ impl Runner<'_> {
                 if c.verdict != Verdict::Continues {
                     overshot += matches!(rule, Next::Aim(_)) as usize;
                     falsi.hi = note_failure(&mut found, h, &c);
-                    // the first saddle of the branch at hi: regula falsi
-                    // from here on, its budget not spent by the trials before
-                    if c.verdict == Verdict::Unstable && !on_branch {
-                        falsi = Falsi::new(falsi.lo, falsi.hi, h - lo.h, t);
-                    }
                     fails.insert(0, Failure { h, c, from: lo.h });
                     continue;
                 }
