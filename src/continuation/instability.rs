@@ -454,6 +454,10 @@ impl Runner<'_> {
                 let on_branch = fails[0].c.verdict == Verdict::Unstable;
                 let rule = bracket_rule(&lambdas, lo.h, falsi.lo, fails[0].h, falsi.hi, on_branch, t, overshot);
                 let h = falsi.next_by(lo.h, fails[0].h, rule);
+                if let Next::Aim(aim) = rule {
+                    let projected = if h == aim { String::new() } else { format!(", projected to h = {h:.6e}") };
+                    self.out.log(&format!("  the end extrapolated from lambda_min's fall on the stable side: aimed at h = {aim:.6e}{projected}"));
+                }
                 let c = self.trial(&lo, h);
                 trials += 1;
                 if c.verdict != Verdict::Continues {
