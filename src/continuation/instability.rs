@@ -227,12 +227,16 @@ impl Falsi {
     pub fn next_by(&mut self, h_lo: f64, h_hi: f64, rule: Next) -> f64 {
         let w = h_hi - h_lo;
         let half = h_lo + 0.5 * w;
-        let radius = (0.5 * self.tol * 2f64.powi(self.n_max - self.j) - 0.5 * w).max(0.0);
+        // how far from the midpoint a trial may be, with `slack` trials more
+        // than the budget
+        let room = |slack: i32| (0.5 * self.tol * 2f64.powi(self.n_max + slack - self.j) - 0.5 * w).max(0.0);
+        let radius = room(0);
+        let aim_radius = room(AIM_SLACK);
         self.j += 1;
         let (a, b) = match rule {
             Next::Interpolate(a, b) if a.is_finite() && b.is_finite() && a * b < 0.0 => (a, b),
             Next::Aim(aim) if aim > h_lo && aim < h_hi => {
-                let radius = (0.5 * self.tol * 2f64.powi(self.n_max + AIM_SLACK - self.j) - 0.5 * w).max(0.0);
+                let radius = aim_radius;
                 let toward = (half - aim).signum();
                 let h = if (aim - half).abs() <= radius { aim } else { half - toward * radius };
                 return h.clamp(h_lo + 1e-3 * w, h_hi - 1e-3 * w);
@@ -324,8 +328,8 @@ fn power_fit(p: [(f64, f64); 3]) -> Option<f64> {
     // lambda^q at h2 on the line through the first two, less its own,
     // scaled by the last lambda^q
     let off = |q: f64| {
-        let (a, b, c) = ((l0 / l2).powf(q), (l1 / l2).powf(q), 1.0);
-        b + (b - a) * (h2 - h1) / (h1 - h0) - c
+        let (a, b) = ((l0 / l2).powf(q), (l1 / l2).powf(q));
+        b + (b - a) * (h2 - h1) / (h1 - h0) - 1.0
     };
     // (searched a little wider, so that an exact power at either end is found)
     let (mut lo, mut hi) = (0.8, 2.5);
@@ -345,12 +349,12 @@ fn power_fit(p: [(f64, f64); 3]) -> Option<f64> {
 }
 
 /// A model's aim ([`Next::Aim`]) may stray farther from the midpoint than
-/// regula falsi's: the bracket then takes at most two trials more than
-/// bisection, not one (its estimates far from the end, from points far
+/// regula falsi's, by this many trials of budget: the bracket then takes at
+/// most two trials more than bisection, not one (its estimates far from the end, from points far
 /// apart, are poor, and would use up the slack the close ones need: on a
 /// fold curved as sqrt(x) (1 + 0.8 x), 13 trials against 15, where bisection
 /// takes 14; unit tests).
-const AIM_SLACK: i32 = 2;
+const AIM_SLACK: i32 = 1;
 
 struct Failure {
     h: f64,
