@@ -416,8 +416,10 @@ fn anchor(h: f64, c: &Candidate) -> Anchor {
 impl Runner<'_> {
     /// Brackets the end of the branch between the current point and the
     /// failed trial `bad` at `h_bad` (see the module docs); a `bad` found
-    /// elsewhere has been tried as a kink of the branch (`Runner::bridges`).
-    pub(super) fn locate(&mut self, h_bad: f64, bad: Candidate, crossing: Option<f64>) -> Located {
+    /// elsewhere has been tried as a kink of the branch (`Runner::bridges`),
+    /// and `known` is that trial's midpoint, where it found a stable state
+    /// beyond its reach too.
+    pub(super) fn locate(&mut self, h_bad: f64, bad: Candidate, known: Option<(f64, Candidate)>, crossing: Option<f64>) -> Located {
         // relative tolerances: a crossing on the branch (hi a saddle of it)
         // closes to `crossing` where it is set (`run.bifurcation_tolerance`);
         // an end with no state of the branch beyond (a snap, as the d-cone's
@@ -438,6 +440,15 @@ impl Runner<'_> {
             found.push((h_bad, bad.clone()));
         }
         let mut fails = vec![Failure { h: h_bad, c: bad, from: 0.0 }];
+        // (a stable state found elsewhere counts as a failure of the branch
+        // until a trial from a nearer point, or its prediction, says
+        // otherwise: `lo` is fresh, and fails[0] is tried again from it)
+        let mut fresh = false;
+        if let Some((h, c)) = known.filter(|(h, c)| *h > 0.0 && *h < h_bad && c.verdict == Verdict::Elsewhere) {
+            found.push((h, c.clone()));
+            fails.insert(0, Failure { h, c, from: 0.0 });
+            fresh = true;
+        }
         let mut events = Vec::new();
         let mut trials = 0;
         // model trials in a row past the end since lo last moved (bracket_rule)
@@ -449,6 +460,43 @@ impl Runner<'_> {
         let mut falsi = Falsi::new(lo.falsi, fails[0].c.falsi_lambda(), fails[0].h - lo.h, tol(&fails[0].c, fails[0].h, &lambdas));
         loop {
             loop {
+                // a verdict that may only say the step was long is judged
+                // again from a fresh lo: a stable state found there that the
+                // prediction from lo reaches is the branch's own; else it is
+                // tried again once lo is at least four times as close
+                while fresh && fails[0].c.verdict != Verdict::Unstable {
+                    let hf = fails[0].h;
+                    let r = match self.rejudged(&lo, hf, &fails[0].c) {
+                        Some(r) => r,
+                        None if hf - lo.h < 0.25 * (hf - fails[0].from) => {
+                            let r = self.trial(&lo, hf);
+                            trials += 1;
+                            if r.verdict != Verdict::Continues {
+                                falsi.hi = note_failure(&mut found, hf, &r);
+                                fails[0] = Failure { h: hf, c: r, from: lo.h };
+                                break;
+                            }
+                            r
+                        }
+                        None => break,
+                    };
+                    fails.remove(0);
+                    // one coexisting state reported per bracket
+                    if events.is_empty() {
+                        if let Some((_, other)) = found.iter().find(|(hh, o)| *hh == hf && distance(&o.x, &r.x) > r.reach) {
+                            let dist = distance(&other.x, &r.x);
+                            events.push(self.branch_found(other, &r, dist));
+                        }
+                    }
+                    found.retain(|(hh, _)| *hh != hf);
+                    if fails.is_empty() {
+                        return Located::Continues(r, events);
+                    }
+                    falsi = Falsi::new(r.falsi_lambda(), fails[0].c.falsi_lambda(), fails[0].h - hf, tol(&fails[0].c, fails[0].h, &lambdas));
+                    overshot = 0;
+                    lo = advance_to(&mut lambdas, &mut lo_cand, hf, r);
+                }
+                fresh = false;
                 // (the tolerance may change as the trials see lambda_min fall)
                 let t = tol(&fails[0].c, fails[0].h, &lambdas);
                 if fails[0].h - lo.h <= t || trials >= MAX_TRIALS {
@@ -473,33 +521,7 @@ impl Runner<'_> {
                 falsi.lo = c.falsi_lambda();
                 overshot = 0;
                 lo = advance_to(&mut lambdas, &mut lo_cand, h, c);
-                // a verdict that may only say the step was long is tried again
-                // from an anchor at least four times as close
-                while fails[0].c.verdict != Verdict::Unstable && fails[0].h - lo.h < 0.25 * (fails[0].h - fails[0].from) {
-                    let hf = fails[0].h;
-                    let r = self.trial(&lo, hf);
-                    trials += 1;
-                    if r.verdict != Verdict::Continues {
-                        falsi.hi = note_failure(&mut found, hf, &r);
-                        fails[0] = Failure { h: hf, c: r, from: lo.h };
-                        break;
-                    }
-                    fails.remove(0);
-                    // one coexisting state reported per bracket
-                    if events.is_empty() {
-                        if let Some((_, other)) = found.iter().find(|(hh, o)| *hh == hf && distance(&o.x, &r.x) > r.reach) {
-                            let dist = distance(&other.x, &r.x);
-                            events.push(self.branch_found(other, &r, dist));
-                        }
-                    }
-                    found.retain(|(hh, _)| *hh != hf);
-                    if fails.is_empty() {
-                        return Located::Continues(r, events);
-                    }
-                    falsi = Falsi::new(r.falsi_lambda(), fails[0].c.falsi_lambda(), fails[0].h - hf, tol(&fails[0].c, fails[0].h, &lambdas));
-                    overshot = 0;
-                    lo = advance_to(&mut lambdas, &mut lo_cand, hf, r);
-                }
+                fresh = true;
             }
             // a stable state at the bracket's far end may be the branch's own,
             // turned at a kink inside the bracket (`Runner::bridges`): then the
@@ -510,7 +532,7 @@ impl Runner<'_> {
                 break;
             }
             trials += 1;
-            if self.bridges(&lo, fails[0].h, &fails[0].c).is_none() {
+            if self.bridges(&lo, fails[0].h, &fails[0].c).is_err() {
                 break;
             }
             let f = fails.remove(0);
@@ -688,7 +710,7 @@ impl Runner<'_> {
             // the far end reads otherwise from here (the bracket's own trial
             // came from a farther state): the bracket from the current point
             self.out.log(&format!("  the far end is {} from here, {} in the bracket: locating again", c.verdict.key(), p.verdict));
-            return self.locate_and_leave(width, c);
+            return self.locate_and_leave(width, c, None);
         }
         search.trials += 1;
         crate::profile::timed(crate::profile::Phase::Bracketing, || self.end_of_branch(None, c, search))
@@ -707,7 +729,7 @@ impl Runner<'_> {
         self.out.log(&format!("  the end is the d-cone: its bracket ({:.3e} of the control, to {:e}) closed again to fc_tolerance = {:e}", h, search.tolerance, self.spec.fc_tolerance));
         // (its trials converge Newton-Raphson from the prediction first, as any bracket's)
         self.bracketing = true;
-        let located = self.locate(h, hi.clone(), None);
+        let located = self.locate(h, hi.clone(), None, None);
         self.bracketing = false;
         match located {
             Located::Continues(c, events) => {

@@ -380,24 +380,55 @@ impl<'o> Runner<'o> {
     /// kink: contacts entering or leaving the WCA cutoff change the Hessian,
     /// and so the tangent, at once) rather than on another branch: a trial
     /// at the midpoint, predicted on the secant from `from` to `far`, that
-    /// lands within [`trial::bridge_reach`] of its prediction, stable. Some
-    /// (that midpoint state) where it does.
-    pub(super) fn bridges(&mut self, from: &Anchor, h_far: f64, far: &Candidate) -> Option<Candidate> {
+    /// lands within [`trial::bridge_reach`] of its prediction, stable. Ok
+    /// (that midpoint state) where it does, Err (the midpoint's trial) where
+    /// it does not.
+    pub(super) fn bridges(&mut self, from: &Anchor, h_far: f64, far: &Candidate) -> Result<Candidate, Candidate> {
         let h = 0.5 * (from.h + h_far);
         let x = &from.x;
         let delta: Vec<f64> = far.x.iter().zip(x).map(|(a, b)| 0.5 * (a - b)).collect();
         let start = crate::profile::timed(crate::profile::Phase::Predictor, || self.guard(x, delta, h - from.h));
         self.out.log(&format!("  a stable state {:.3} from the prediction at z = {:.6}: the midpoint on the secant to it tried", far.moved, far.z));
         let mid = self.trial_from(from, start, h, trial::bridge_reach);
-        (mid.verdict == Verdict::Continues).then(|| {
-            self.out.log(&format!(
-                "  the state found is the branch's own, turned between (lambda_min {:.4e} -> {:.4e} -> {:.4e})",
-                from.lambda,
-                mid.lambda(),
-                far.lambda()
-            ));
-            mid
-        })
+        if mid.verdict != Verdict::Continues {
+            return Err(mid);
+        }
+        self.out.log(&format!(
+            "  the state found is the branch's own, turned between (lambda_min {:.4e} -> {:.4e} -> {:.4e})",
+            from.lambda,
+            mid.lambda(),
+            far.lambda()
+        ));
+        Ok(mid)
+    }
+
+    /// Whether `far`, a stable state found at `h` beyond the reach of an
+    /// earlier trial, is the branch's own seen from `from`, a point of the
+    /// branch nearer to it: the tangent's prediction from `from` lands within
+    /// reach of it, as a trial from `from` would accept it had its
+    /// minimization ended there. Some (the state, so judged) where it does,
+    /// at the cost of a prediction instead of a trial.
+    pub(super) fn rejudged(&mut self, from: &Anchor, h: f64, far: &Candidate) -> Option<Candidate> {
+        if far.verdict != Verdict::Elsewhere {
+            return None;
+        }
+        let start = crate::profile::timed(crate::profile::Phase::Predictor, || self.predictor(from, h));
+        let predicted = max_step(&start.iter().zip(&from.x).map(|(a, b)| a - b).collect::<Vec<f64>>());
+        let reach = trial::reach(predicted, self.d);
+        let moved = max_step(&far.x.iter().zip(&start).map(|(a, b)| a - b).collect::<Vec<f64>>());
+        if moved > reach {
+            return None;
+        }
+        self.out.log(&format!(
+            "  the state found at h = {h:.6e} (z = {:.6}) is the branch's own: {moved:.3} from the prediction from h = {:.6e} (predicted {predicted:.3}, reach {reach:.3}); no trial",
+            far.z,
+            from.h
+        ));
+        let mut c = far.clone();
+        c.moved = moved;
+        c.reach = reach;
+        c.verdict = Verdict::Continues;
+        Some(c)
     }
 
     /// A trial to `h` from `start`, the prediction from `from`, its reach
@@ -408,11 +439,25 @@ impl<'o> Runner<'o> {
         let reach = reach(predicted, self.d);
         let branch = self.state.branch.clone();
         let t0 = std::time::Instant::now();
-        let corrected = self.correct(&start, target, &branch, reach);
+        let (corrected, kept) = match self.correct(&start, target, &branch, reach) {
+            Ok(c) => (Some(c), None),
+            Err(kept) => (None, kept),
+        };
         let neutral = self.soft_mode(from, reach).filter(|_| corrected.is_none());
         let handed = neutral.is_some();
         *self.settings.neutral.borrow_mut() = neutral;
-        let mut c = corrected.unwrap_or_else(|| self.evaluate(&start, target, &branch, Some(trial::travel(reach, self.d))));
+        let mut c = corrected.unwrap_or_else(|| {
+            // the minimizer starts where the corrector got to, if anywhere
+            // (its travel still counted from the prediction)
+            let travel = trial::travel(reach, self.d);
+            let (x0, travel) = match &kept {
+                Some(x) => (x.as_slice(), travel - max_step(&x.iter().zip(&start).map(|(a, b)| a - b).collect::<Vec<f64>>())),
+                None => (start.as_slice(), travel),
+            };
+            let mut c = self.evaluate(x0, target, &branch, Some(travel));
+            c.moved = max_step(&c.x.iter().zip(&start).map(|(a, b)| a - b).collect::<Vec<f64>>());
+            c
+        });
         *self.settings.neutral.borrow_mut() = None;
         c.reach = reach;
         c.verdict = trial::verdict(c.report.status, c.moved, reach, c.saddle());
@@ -451,12 +496,14 @@ impl<'o> Runner<'o> {
     /// [`trial::CORRECTOR_ITERATIONS`], never farther than the reach): the
     /// bracket needs that state's stability, and past a subcritical
     /// bifurcation the minimizer's descending steps drift along the
-    /// unstable mode to their iteration limit instead. None (the trial then
+    /// unstable mode to their iteration limit instead. Err (the trial then
     /// minimizes as any other) where it does not converge, or under
-    /// arclength control, whose corrector is its own.
-    fn correct(&mut self, start: &[f64], target: Target, branch: &str, reach: f64) -> Option<Candidate> {
+    /// arclength control, whose corrector is its own; with the corrector's
+    /// last iterate where it took a step (each at least halved the largest
+    /// force), for the minimization to start from.
+    fn correct(&mut self, start: &[f64], target: Target, branch: &str, reach: f64) -> Result<Candidate, Option<Vec<f64>>> {
         if !self.bracketing || !self.spec.stability || matches!(target, Target::Arclength { .. }) {
-            return None;
+            return Err(None);
         }
         let max_iterations = self.settings.params.max_iterations;
         self.settings.params.max_iterations = trial::CORRECTOR_ITERATIONS;
@@ -468,10 +515,13 @@ impl<'o> Runner<'o> {
         // (under displacement control the distance is from the prediction,
         // whose tip the guard may have left short of the target)
         if c.converged() && c.stability.is_some() && c.moved <= reach {
-            return Some(c);
+            return Ok(c);
         }
-        self.out.log(&format!("  Newton-Raphson from the prediction: {} after {} it ({}, {:.2} s); minimizing", c.report.status.key(), c.report.iterations, c.report.message, t0.elapsed().as_secs_f64()));
-        None
+        // (each step it took at least halved the largest force)
+        let progressed = c.report.iterations > 0 && c.moved <= reach && c.x.iter().all(|v| v.is_finite());
+        let from = if progressed { format!(" from its last iterate (largest force {:.1e})", c.report.max_force) } else { String::new() };
+        self.out.log(&format!("  Newton-Raphson from the prediction: {} after {} it ({}, {:.2} s); minimizing{from}", c.report.status.key(), c.report.iterations, c.report.message, t0.elapsed().as_secs_f64()));
+        Err(progressed.then_some(c.x))
     }
 
     /// The soft mode a trial from `from` (its reach `reach`) hands to its
@@ -899,17 +949,22 @@ impl<'o> Runner<'o> {
                     // a stable state beyond the reach may be the branch
                     // itself, turned at a kink inside the step: then both
                     // states are its rows, and the step size stays
+                    let mut known = None;
                     if c.verdict == Verdict::Elsewhere {
-                        if let Some(mid) = self.bridges(&here, h, &c) {
-                            self.continued(0.5 * h, mid)?;
-                            if self.state.finished.is_none() {
-                                self.continued(0.5 * h, c)?;
+                        match self.bridges(&here, h, &c) {
+                            Ok(mid) => {
+                                self.continued(0.5 * h, mid)?;
+                                if self.state.finished.is_none() {
+                                    self.continued(0.5 * h, c)?;
+                                }
+                                continue;
                             }
-                            continue;
+                            // a stable midpoint the bracket starts from
+                            Err(mid) => known = (mid.verdict == Verdict::Elsewhere).then_some((0.5 * h, mid)),
                         }
                     }
                     self.out.log(&format!("step {h:.4e} from F = {} z = {}: {}; locating where the branch ends", self.state.here.force, self.state.here.z, c.verdict.key()));
-                    self.locate_and_leave(h, c)?;
+                    self.locate_and_leave(h, c, known)?;
                 }
             }
         }
@@ -919,10 +974,10 @@ impl<'o> Runner<'o> {
     /// The step `h` from the current point failed (`c`): locates where the
     /// branch ends, and leaves the end; or, where the branch goes on
     /// (curved at this step size), follows it with the step halved.
-    pub(super) fn locate_and_leave(&mut self, h: f64, c: Candidate) -> crate::error::Result<()> {
+    pub(super) fn locate_and_leave(&mut self, h: f64, c: Candidate, known: Option<(f64, Candidate)>) -> crate::error::Result<()> {
         self.bracketing = true;
         let crossing = self.crossing_tolerance();
-        let located = crate::profile::timed(crate::profile::Phase::Bracketing, || self.locate(h, c, crossing));
+        let located = crate::profile::timed(crate::profile::Phase::Bracketing, || self.locate(h, c, known, crossing));
         self.bracketing = false;
         match located {
             super::instability::Located::Continues(c, events) => {
@@ -1002,5 +1057,54 @@ fn kept_sector(
             let note = format!("  the lowest mode is antisymmetric (lambda {:.4e}); the symmetric fields' Lanczos did not converge: the state stays a saddle", st.lambda_min);
             (st, chol, Some(note), antisymmetric.map(|a| (a, false)))
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The quickstart's first step (F = 100 -> 600) lands on a stable state
+    /// 0.2 sigma from the tangent's prediction, beyond its reach: `elsewhere`
+    /// from the first point, but the branch's own, curved. Seen from the
+    /// state at F = 350 (a trial that continues), the prediction reaches it:
+    /// judged so without a trial, and it is the state a trial from there
+    /// finds. A bracket from the first point to it takes one trial (the
+    /// midpoint) and goes on through it.
+    #[test]
+    fn a_state_found_elsewhere_is_the_branchs_own_seen_from_nearer() {
+        let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/problems/quickstart.toml")).unwrap();
+        let scene = Scene::from_toml(&text).unwrap();
+        let model = crate::scene::build::build_model(&scene);
+        let settings = Settings::from_scene(&scene, &model);
+        let dir = std::env::temp_dir().join(format!("dcone_rejudged_{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let mut out = Output::new(&dir, false, false).unwrap();
+        let mut r = Runner::new(scene, model, settings, None, &mut out);
+        r.first_point().unwrap();
+        let here = r.here_anchor();
+        let far = r.trial(&here, 500.0);
+        assert_eq!(far.verdict, Verdict::Elsewhere, "moved {} reach {}", far.moved, far.reach);
+        assert!(r.rejudged(&here, 500.0, &far).is_none(), "from where it was found, it stays elsewhere");
+        let mid = r.trial(&here, 250.0);
+        assert_eq!(mid.verdict, Verdict::Continues);
+        let lo = Anchor { h: 250.0, x: mid.x.clone(), tangent: mid.tangent.clone(), mode: mid.mode().map(<[f64]>::to_vec), lambda: mid.lambda(), falsi: mid.falsi_lambda() };
+        let judged = r.rejudged(&lo, 500.0, &far).expect("the prediction from F = 350 reaches the state");
+        assert_eq!(judged.verdict, Verdict::Continues);
+        assert!(judged.moved <= judged.reach && judged.moved < far.moved, "{} {} {}", judged.moved, judged.reach, far.moved);
+        let tried = r.trial(&lo, 500.0);
+        assert_eq!(tried.verdict, Verdict::Continues);
+        let apart = max_step(&tried.x.iter().zip(&judged.x).map(|(a, b)| a - b).collect::<Vec<f64>>());
+        assert!(apart < 1e-4, "the trial from F = 350 found a state {apart:.2e} sigma from the one judged");
+        r.bracketing = true;
+        let located = r.locate(500.0, far.clone(), None, None);
+        let super::super::instability::Located::Continues(c, events) = located else { panic!("the bracket found an end") };
+        assert!(events.is_empty());
+        assert_eq!(max_step(&c.x.iter().zip(&far.x).map(|(a, b)| a - b).collect::<Vec<f64>>()), 0.0, "the state found, not a new one");
+        drop(r);
+        let log = std::fs::read_to_string(dir.join("run.log")).unwrap();
+        assert_eq!(log.matches("is the branch's own").count(), 2, "{log}");
+        assert_eq!(log.matches("  trial h").count(), 4, "{log}");
+        let _ = std::fs::remove_dir_all(&dir);
     }
 }
