@@ -281,6 +281,13 @@ pub fn peak_rss() -> u64 {
         .map_or(0, |kb| kb * 1024)
 }
 
+/// Held by the tests that time stages and by those that run a
+/// continuation inside this crate's test process: the open stages are
+/// process-wide (one continuation per process), so a stage another test
+/// thread holds open would absorb the timed one.
+#[cfg(test)]
+pub(crate) static TEST_EXCLUSIVE: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -290,6 +297,7 @@ mod tests {
     /// accepted rows put all its time into the row after it).
     #[test]
     fn an_open_stage_counts_up_to_a_snapshot() {
+        let _exclusive = super::TEST_EXCLUSIVE.lock().unwrap_or_else(|e| e.into_inner());
         let a = snapshot();
         let mid;
         {
@@ -309,6 +317,7 @@ mod tests {
 
     #[test]
     fn kernels_are_exclusive_and_stages_inclusive() {
+        let _exclusive = super::TEST_EXCLUSIVE.lock().unwrap_or_else(|e| e.into_inner());
         let a = snapshot();
         timed(Phase::Check, || {
             timed(Phase::Assembly, || {

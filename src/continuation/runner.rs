@@ -439,25 +439,11 @@ impl<'o> Runner<'o> {
         let reach = reach(predicted, self.d);
         let branch = self.state.branch.clone();
         let t0 = std::time::Instant::now();
-        let (corrected, kept) = match self.correct(&start, target, &branch, reach) {
-            Ok(c) => (Some(c), None),
-            Err(kept) => (None, kept),
-        };
+        let corrected = self.correct(&start, target, &branch, reach);
         let neutral = self.soft_mode(from, reach).filter(|_| corrected.is_none());
         let handed = neutral.is_some();
         *self.settings.neutral.borrow_mut() = neutral;
-        let mut c = corrected.unwrap_or_else(|| {
-            // the minimizer starts where the corrector got to, if anywhere
-            // (its travel still counted from the prediction)
-            let travel = trial::travel(reach, self.d);
-            let (x0, travel) = match &kept {
-                Some(x) => (x.as_slice(), travel - max_step(&x.iter().zip(&start).map(|(a, b)| a - b).collect::<Vec<f64>>())),
-                None => (start.as_slice(), travel),
-            };
-            let mut c = self.evaluate(x0, target, &branch, Some(travel));
-            c.moved = max_step(&c.x.iter().zip(&start).map(|(a, b)| a - b).collect::<Vec<f64>>());
-            c
-        });
+        let mut c = corrected.unwrap_or_else(|| self.evaluate(&start, target, &branch, Some(trial::travel(reach, self.d))));
         *self.settings.neutral.borrow_mut() = None;
         c.reach = reach;
         c.verdict = trial::verdict(c.report.status, c.moved, reach, c.saddle());
@@ -496,14 +482,16 @@ impl<'o> Runner<'o> {
     /// [`trial::CORRECTOR_ITERATIONS`], never farther than the reach): the
     /// bracket needs that state's stability, and past a subcritical
     /// bifurcation the minimizer's descending steps drift along the
-    /// unstable mode to their iteration limit instead. Err (the trial then
-    /// minimizes as any other) where it does not converge, or under
-    /// arclength control, whose corrector is its own; with the corrector's
-    /// last iterate where it took a step (each at least halved the largest
-    /// force), for the minimization to start from.
-    fn correct(&mut self, start: &[f64], target: Target, branch: &str, reach: f64) -> Result<Candidate, Option<Vec<f64>>> {
+    /// unstable mode to their iteration limit instead. None (the trial then
+    /// minimizes as any other, from the prediction) where it does not
+    /// converge, or under arclength control, whose corrector is its own.
+    /// (Minimizing from the corrector's last iterate instead, where it had
+    /// taken a step, was measured and dropped: on the paper's sheet 41
+    /// Newton iterations against 34 over five such trials, at R = 100 the
+    /// same time to z = 8.)
+    fn correct(&mut self, start: &[f64], target: Target, branch: &str, reach: f64) -> Option<Candidate> {
         if !self.bracketing || !self.spec.stability || matches!(target, Target::Arclength { .. }) {
-            return Err(None);
+            return None;
         }
         let max_iterations = self.settings.params.max_iterations;
         self.settings.params.max_iterations = trial::CORRECTOR_ITERATIONS;
@@ -515,13 +503,10 @@ impl<'o> Runner<'o> {
         // (under displacement control the distance is from the prediction,
         // whose tip the guard may have left short of the target)
         if c.converged() && c.stability.is_some() && c.moved <= reach {
-            return Ok(c);
+            return Some(c);
         }
-        // (each step it took at least halved the largest force)
-        let progressed = c.report.iterations > 0 && c.moved <= reach && c.x.iter().all(|v| v.is_finite());
-        let from = if progressed { format!(" from its last iterate (largest force {:.1e})", c.report.max_force) } else { String::new() };
-        self.out.log(&format!("  Newton-Raphson from the prediction: {} after {} it ({}, {:.2} s); minimizing{from}", c.report.status.key(), c.report.iterations, c.report.message, t0.elapsed().as_secs_f64()));
-        Err(progressed.then_some(c.x))
+        self.out.log(&format!("  Newton-Raphson from the prediction: {} after {} it ({}, {:.2} s); minimizing", c.report.status.key(), c.report.iterations, c.report.message, t0.elapsed().as_secs_f64()));
+        None
     }
 
     /// The soft mode a trial from `from` (its reach `reach`) hands to its
@@ -1073,6 +1058,7 @@ mod tests {
     /// midpoint) and goes on through it.
     #[test]
     fn a_state_found_elsewhere_is_the_branchs_own_seen_from_nearer() {
+        let _exclusive = crate::profile::TEST_EXCLUSIVE.lock().unwrap_or_else(|e| e.into_inner());
         let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/problems/quickstart.toml")).unwrap();
         let scene = Scene::from_toml(&text).unwrap();
         let model = crate::scene::build::build_model(&scene);

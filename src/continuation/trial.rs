@@ -9,7 +9,8 @@
 //! per-vertex distance; `ρ` = [`REACH_RATIO`], floor [`REACH_FLOOR`] d). A
 //! minimum farther away is another state (`Elsewhere`) unless a trial at the
 //! midpoint, predicted on the secant to it, shows the branch turned between
-//! ([`bridge_reach`]); a minimization
+//! ([`bridge_reach`]), or the prediction from a nearer point of the branch
+//! reaches it (`Runner::rejudged`, in a bracket); a minimization
 //! that wanders beyond [`TRAVEL_FACTOR`] reaches is stopped (`Departed`)
 //! rather than converged, so that a step across the end of a branch costs a
 //! few iterations, not a snap.
