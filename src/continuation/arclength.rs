@@ -15,7 +15,7 @@
 //! until it factorizes: a modified Newton step with the same solution, which
 //! converges linearly instead of quadratically while the shift is on.
 use super::solve::Settings;
-use crate::minimize::problem::{dot, max_force, max_step, norm};
+use crate::minimize::problem::{dot, max_distance, max_force, max_step, norm};
 use crate::minimize::{Problem, Report, Termination};
 use crate::model::Model;
 use crate::minimize::newton::{diagonal_scale, factor_shifted};
@@ -106,7 +106,7 @@ pub fn correct(model: &Model, s: &Settings, mut x: Vec<f64>, plane: &Plane) -> (
         iterations += 1;
         crate::profile::iteration();
         if let Some(limit) = s.params.max_travel {
-            let far = max_step(&x.iter().zip(&x_start).map(|(a, b)| a - b).collect::<Vec<f64>>());
+            let far = max_distance(&x, &x_start);
             if far > limit {
                 status = Termination::Departed;
                 message = format!("a vertex moved {far:.3} sigma from the start, farther than max_travel = {limit:.3} (corrector iteration {iterations})");

@@ -51,7 +51,7 @@ use super::state::{Critical, PendingEnd, Point, Resume};
 use serde::{Deserialize, Serialize};
 use super::trial::{self, Candidate, Verdict};
 use crate::mesh::turn::Turn;
-use crate::minimize::problem::max_step;
+use crate::minimize::problem::{max_distance, max_step};
 use crate::minimize::Termination;
 use crate::rng::SplitMix64;
 use crate::scene::Control;
@@ -384,10 +384,6 @@ fn num(v: f64) -> serde_json::Value {
     serde_json::Number::from_f64(v).map_or(serde_json::Value::Null, serde_json::Value::Number)
 }
 
-fn distance(a: &[f64], b: &[f64]) -> f64 {
-    max_step(&a.iter().zip(b).map(|(x, y)| x - y).collect::<Vec<f64>>())
-}
-
 /// A failed trial at `h`: a stable state found there is kept (for
 /// `branch_found`); the value of lambda_min it gives the regula falsi.
 fn note_failure(found: &mut Vec<(f64, Candidate)>, h: f64, c: &Candidate) -> f64 {
@@ -483,8 +479,8 @@ impl Runner<'_> {
                     fails.remove(0);
                     // one coexisting state reported per bracket
                     if events.is_empty() {
-                        if let Some((_, other)) = found.iter().find(|(hh, o)| *hh == hf && distance(&o.x, &r.x) > r.reach) {
-                            let dist = distance(&other.x, &r.x);
+                        if let Some((_, other)) = found.iter().find(|(hh, o)| *hh == hf && max_distance(&o.x, &r.x) > r.reach) {
+                            let dist = max_distance(&other.x, &r.x);
                             events.push(self.branch_found(other, &r, dist));
                         }
                     }
@@ -777,7 +773,7 @@ impl Runner<'_> {
             let asym_before = lo_row.asymmetry;
             crit.kind = "symmetry_breaking".into();
             if continuous {
-                crit.mechanism = if distance(&switched.x, &hi.x) <= trial::travel(hi.reach, self.d) { "supercritical_bifurcation" } else { "subcritical_bifurcation" }.into();
+                crit.mechanism = if max_distance(&switched.x, &hi.x) <= trial::travel(hi.reach, self.d) { "supercritical_bifurcation" } else { "subcritical_bifurcation" }.into();
             }
             crit.branch = if switched.saddle() { "none".into() } else { switched.branch.clone() };
             if let Some(m) = &critical_mode {
@@ -794,7 +790,7 @@ impl Runner<'_> {
             };
             // a branch that starts beside the symmetric state: its first
             // step follows the square-root law of a pitchfork
-            self.state.origin = (crit.mechanism == "supercritical_bifurcation" || distance(&switched.x, &hi.x) <= trial::travel(hi.reach, self.d))
+            self.state.origin = (crit.mechanism == "supercritical_bifurcation" || max_distance(&switched.x, &hi.x) <= trial::travel(hi.reach, self.d))
                 .then(|| (switched.branch.clone(), hi.x.clone()));
             self.state.symmetry_breaking = Some(crit);
             return self.accept(switched, vec![ev]);
@@ -893,7 +889,7 @@ impl Runner<'_> {
             .with("snap_force", snap_force)
             .with("snap_z", snap_z)
             .with("snap_iterations", far.report.iterations)
-            .with("snap_distance", distance(&far.x, &lo_x));
+            .with("snap_distance", max_distance(&far.x, &lo_x));
         for (k, v) in std::mem::take(&mut self.turned) {
             ev = ev.with(k, v);
         }

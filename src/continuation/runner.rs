@@ -15,7 +15,7 @@ use super::solve::{problem, solve, Settings, Target};
 use super::state::{Point, RunState};
 use super::trial::{self, Candidate, Verdict};
 use crate::energy::TermKind;
-use crate::minimize::problem::max_step;
+use crate::minimize::problem::{max_distance, max_step};
 use crate::minimize::Termination;
 use crate::model::Model;
 use crate::scene::{Control, RunSpec, Scene};
@@ -362,7 +362,7 @@ impl<'o> Runner<'o> {
             None
         };
         let spectrum = self.rings.spectrum(&s.x);
-        let moved = max_step(&s.x.iter().zip(start).map(|(a, b)| a - b).collect::<Vec<f64>>());
+        let moved = max_distance(&s.x, &start);
         let verdict = if converged { Verdict::Continues } else { Verdict::Failed };
         Candidate { target, x: s.x, force: s.force, z: s.z, report: s.report, energies, stability, spectrum, branch: branch.into(), tangent, slope, moved, reach: f64::INFINITY, verdict, antisymmetric }
     }
@@ -413,9 +413,9 @@ impl<'o> Runner<'o> {
             return None;
         }
         let start = crate::profile::timed(crate::profile::Phase::Predictor, || self.predictor(from, h));
-        let predicted = max_step(&start.iter().zip(&from.x).map(|(a, b)| a - b).collect::<Vec<f64>>());
+        let predicted = max_distance(&start, &from.x);
         let reach = trial::reach(predicted, self.d);
-        let moved = max_step(&far.x.iter().zip(&start).map(|(a, b)| a - b).collect::<Vec<f64>>());
+        let moved = max_distance(&far.x, &start);
         if moved > reach {
             return None;
         }
@@ -435,7 +435,7 @@ impl<'o> Runner<'o> {
     /// `reach(predicted motion, d)`.
     fn trial_from(&mut self, from: &Anchor, start: Vec<f64>, h: f64, reach: fn(f64, f64) -> f64) -> Candidate {
         let target = self.target(h);
-        let predicted = max_step(&start.iter().zip(&from.x).map(|(a, b)| a - b).collect::<Vec<f64>>());
+        let predicted = max_distance(&start, &from.x);
         let reach = reach(predicted, self.d);
         let branch = self.state.branch.clone();
         let t0 = std::time::Instant::now();
@@ -945,7 +945,8 @@ impl<'o> Runner<'o> {
                                 continue;
                             }
                             // a stable midpoint the bracket starts from
-                            Err(mid) => known = (mid.verdict == Verdict::Elsewhere).then_some((0.5 * h, mid)),
+                            // (`locate` keeps it where it is a stable state)
+                            Err(mid) => known = Some((0.5 * h, mid)),
                         }
                     }
                     self.out.log(&format!("step {h:.4e} from F = {} z = {}: {}; locating where the branch ends", self.state.here.force, self.state.here.z, c.verdict.key()));
@@ -1080,13 +1081,13 @@ mod tests {
         assert!(judged.moved <= judged.reach && judged.moved < far.moved, "{} {} {}", judged.moved, judged.reach, far.moved);
         let tried = r.trial(&lo, 500.0);
         assert_eq!(tried.verdict, Verdict::Continues);
-        let apart = max_step(&tried.x.iter().zip(&judged.x).map(|(a, b)| a - b).collect::<Vec<f64>>());
+        let apart = max_distance(&tried.x, &judged.x);
         assert!(apart < 1e-4, "the trial from F = 350 found a state {apart:.2e} sigma from the one judged");
         r.bracketing = true;
         let located = r.locate(500.0, far.clone(), None, None);
         let super::super::instability::Located::Continues(c, events) = located else { panic!("the bracket found an end") };
         assert!(events.is_empty());
-        assert_eq!(max_step(&c.x.iter().zip(&far.x).map(|(a, b)| a - b).collect::<Vec<f64>>()), 0.0, "the state found, not a new one");
+        assert_eq!(max_distance(&c.x, &far.x), 0.0, "the state found, not a new one");
         drop(r);
         let log = std::fs::read_to_string(dir.join("run.log")).unwrap();
         assert_eq!(log.matches("is the branch's own").count(), 2, "{log}");

@@ -167,3 +167,8 @@ pub fn axpy(x: &[f64], t: f64, d: &[f64]) -> Vec<f64> {
 pub fn max_step(d: &[f64]) -> f64 {
     max_force(d)
 }
+
+/// Largest per-vertex distance between two states.
+pub fn max_distance(a: &[f64], b: &[f64]) -> f64 {
+    max_step(&a.iter().zip(b).map(|(x, y)| x - y).collect::<Vec<f64>>())
+}
