@@ -443,7 +443,8 @@ impl<'o> Runner<'o> {
         let neutral = self.soft_mode(from, reach).filter(|_| corrected.is_none());
         let handed = neutral.is_some();
         *self.settings.neutral.borrow_mut() = neutral;
-        let mut c = corrected.unwrap_or_else(|| self.evaluate(&start, target, &branch, Some(trial::travel(reach, self.d))));
+        let travel = if self.bracketing { trial::bracket_travel(reach) } else { trial::travel(reach, self.d) };
+        let mut c = corrected.unwrap_or_else(|| self.evaluate(&start, target, &branch, Some(travel)));
         *self.settings.neutral.borrow_mut() = None;
         c.reach = reach;
         c.verdict = trial::verdict(c.report.status, c.moved, reach, c.saddle());

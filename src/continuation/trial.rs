@@ -11,7 +11,8 @@
 //! midpoint, predicted on the secant to it, shows the branch turned between
 //! ([`bridge_reach`]), or the prediction from a nearer point of the branch
 //! reaches it (`Runner::rejudged`, in a bracket); a minimization
-//! that wanders beyond [`TRAVEL_FACTOR`] reaches is stopped (`Departed`)
+//! that wanders beyond [`TRAVEL_FACTOR`] reaches ([`BRACKET_TRAVEL_FACTOR`]
+//! in a bracket) is stopped (`Departed`)
 //! rather than converged, so that a step across the end of a branch costs a
 //! few iterations, not a snap.
 use super::azimuthal::Spectrum;
@@ -190,6 +191,21 @@ pub fn bridge_reach(predicted: f64, d: f64) -> f64 {
 /// How far a trial's minimization may wander before it is stopped.
 pub fn travel(reach: f64, d: f64) -> f64 {
     (TRAVEL_FACTOR * reach).max(TRAVEL_FLOOR * d)
+}
+
+/// A bracket's trial stops once it is this many reaches from its start,
+/// with no floor: its question is only whether the branch's state lies
+/// within reach, and a trial past the end of a branch leaves at a crawl
+/// (at z = 2.90 on the paper's sheet, 0.02 to 0.05 sigma per Newton
+/// iteration). On the paper's sheet from z = 2.8489 to 3.3704 (a `jump`'s
+/// bracket and a fold's): the same trials, verdicts and rows, 366 Newton
+/// iterations against 395 and 93 factorizations against 100; the departing
+/// trials of the jump's bracket 9 to 13 iterations against 16 to 18.
+pub const BRACKET_TRAVEL_FACTOR: f64 = 1.5;
+
+/// How far a bracket's trial may wander ([`BRACKET_TRAVEL_FACTOR`]).
+pub fn bracket_travel(reach: f64) -> f64 {
+    BRACKET_TRAVEL_FACTOR * reach
 }
 
 /// The verdict on a finished trial.
