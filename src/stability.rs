@@ -188,10 +188,15 @@ pub fn analyze_factored(p: &Problem, x: &[f64], all: bool) -> Result<(Stability,
 /// One factorization in most cases: `H` by `L D L^T`; with no negative
 /// pivot `H` is positive definite (Lanczos on `H^-1` gives the lowest
 /// eigenvalue, well separated as `1/lambda`, and the factor serves the
-/// tangent and the next minimization as a Cholesky factor would); else
-/// Lanczos on the indefinite `H^-1` gives the negative eigenvalue nearest
-/// zero, the one that crossed, as sharply, accepted when a solve's residual
-/// is small. Else (after a zero pivot, the unshifted `L L^T` first; an
+/// tangent and the next minimization as a Cholesky factor would); else,
+/// where the negative pivots are the rotation's alone (the count off the
+/// rotation from the inertia of the bordered Hessian,
+/// [`negative_off_rotation`]: with `pin_rotation` the discrete ring's
+/// corrugation can make the pinned rotation itself unstable), Lanczos on
+/// the compressed indefinite `H^-1` gives the lowest eigenvalue off the
+/// rotation as on a definite one; else Lanczos on the indefinite `H^-1`
+/// gives the negative eigenvalue nearest zero, the one that crossed, as
+/// sharply, accepted when a solve's residual is small. Else (after a zero pivot, the unshifted `L L^T` first; an
 /// inaccurate solve; a negative value within the saddle tolerance) `H + s I`
 /// by Cholesky with the smallest `s` of a schedule that works. A shift far
 /// above `|lambda|` squeezes the soft eigenvalues together (`1/(lambda_i +
@@ -238,9 +243,29 @@ pub fn analyze_reusing(p: &Problem, x: &[f64], all: bool, chol: Cholesky) -> Res
         // trusted when converged, confirmed by its Rayleigh quotient and
         // beyond the saddle tolerance (else the shifted factorization
         // below decides, which finds the lowest eigenvalue)
+        let negative = chol.negative_pivots().unwrap_or(usize::MAX);
         let cell = std::cell::RefCell::new(std::mem::take(&mut chol));
         let found = {
-            let (op, op_rot) = compressed(&cell, &r);
+            let (op, op_rot, r_inv_r) = compressed(&cell, &r);
+            if negative_off_rotation(negative, r_inv_r) == Some(0) {
+                // definite off the rotation: the negative eigenvalue is the
+                // pinned rotation's own (the discrete ring's corrugation
+                // against the pin), and the lowest eigenvalue off it comes
+                // from this factor as from a definite one. (A shifted
+                // factorization, tried next otherwise, squeezed the soft
+                // eigenvalues together: at the paper sheet's d-cone its
+                // checks stopped at 60 Lanczos steps, residual 1e-3.)
+                let (theta, mode, k, residual) = lanczos(n, steps, &op_rot, &proj_rot, Wanted::Largest);
+                (theta > 0.0 && residual <= TRUSTED_RESIDUAL).then(|| {
+                    let lambda_min_all = if all {
+                        let t = lanczos(n, steps, &op, &proj_free, Wanted::MostNegative).0;
+                        if t < 0.0 { 1.0 / t } else { f64::NAN }
+                    } else {
+                        f64::NAN
+                    };
+                    Stability { lambda_min: 1.0 / theta, lambda_min_all, lambda_rotation, shift: 0.0, steps: k, residual, mode }
+                })
+            } else {
             let (theta, mode, k, residual) = lanczos(n, steps, &op_rot, &proj_rot, Wanted::MostNegative);
             let mut hv = vec![0.0; n];
             p.hvp(x, &mode, &mut hv);
@@ -254,6 +279,7 @@ pub fn analyze_reusing(p: &Problem, x: &[f64], all: bool, chol: Cholesky) -> Res
                 };
                 Stability { lambda_min: 1.0 / theta, lambda_min_all, lambda_rotation, shift: 0.0, steps: k, residual, mode }
             })
+            }
         };
         chol = cell.into_inner();
         if let Some(stability) = found {
@@ -303,8 +329,9 @@ pub fn analyze_reusing(p: &Problem, x: &[f64], all: bool, chol: Cholesky) -> Res
 type Op<'a> = Box<dyn Fn(&[f64]) -> Vec<f64> + 'a>;
 
 /// The factor's inverse, and the inverse of the Hessian compressed to the
-/// complement of the rotation `r`, exactly: `y = A^-1 b - (r.A^-1 b / r.A^-1 r) A^-1 r`.
-fn compressed<'a>(chol: &'a std::cell::RefCell<Cholesky>, r: &[f64]) -> (Op<'a>, Op<'a>) {
+/// complement of the rotation `r`, exactly: `y = A^-1 b - (r.A^-1 b / r.A^-1 r) A^-1 r`;
+/// and `r.A^-1 r`.
+fn compressed<'a>(chol: &'a std::cell::RefCell<Cholesky>, r: &[f64]) -> (Op<'a>, Op<'a>, f64) {
     let solve = move |v: &[f64]| {
         let mut w = v.to_vec();
         chol.borrow_mut().solve(&mut w);
@@ -321,7 +348,25 @@ fn compressed<'a>(chol: &'a std::cell::RefCell<Cholesky>, r: &[f64]) -> (Op<'a>,
         }
         w
     };
-    (Box::new(solve), Box::new(op_rot))
+    (Box::new(solve), Box::new(op_rot), c)
+}
+
+/// The number of negative eigenvalues of a nonsingular symmetric `A` on
+/// the complement of a vector `r`, from `A`'s own count (`negative`, the
+/// negative pivots of its `L D L^T`) and `c = r.A^-1 r`: by Haynsworth's
+/// inertia additivity on the bordered matrix `[[A, r], [r^T, 0]]`, whose
+/// inertia is `In(A) + In(-c)` and also the compressed `A`'s plus one
+/// positive and one negative eigenvalue, one fewer than `A`'s where `c <
+/// 0`, as many where `c > 0`. None where `c` is zero or not finite.
+fn negative_off_rotation(negative: usize, c: f64) -> Option<usize> {
+    if !(c.is_finite() && c != 0.0) {
+        return None;
+    }
+    if c < 0.0 {
+        negative.checked_sub(1)
+    } else {
+        Some(negative)
+    }
 }
 
 /// Lanczos on `(H + shift I)^-1`, factorized positive definite in `chol`:
@@ -330,7 +375,7 @@ fn compressed<'a>(chol: &'a std::cell::RefCell<Cholesky>, r: &[f64]) -> (Op<'a>,
 fn definite(p: &Problem, x: &[f64], n: usize, steps: usize, chol: Cholesky, shift: f64, all: bool, lambda_rotation: f64, r: &[f64], proj_free: &dyn Fn(&mut [f64]), proj_rot: &dyn Fn(&mut [f64])) -> (Stability, Cholesky) {
     let cell = std::cell::RefCell::new(chol);
     let stability = {
-        let (op, op_rot) = compressed(&cell, r);
+        let (op, op_rot, _) = compressed(&cell, r);
         let theta_all = if all { lanczos(n, steps, &op, proj_free, Wanted::Largest).0 } else { f64::NAN };
         let (theta, mode, k, residual) = lanczos(n, steps, &op_rot, proj_rot, Wanted::Largest);
         Stability { lambda_min: 1.0 / theta - shift, lambda_min_all: 1.0 / theta_all - shift, lambda_rotation, shift, steps: k, residual, mode }
@@ -428,4 +473,44 @@ fn solves_accurately(h: &faer::sparse::SparseColMat<u32, f64>, chol: &mut Choles
     let res: f64 = hy.iter().zip(&b).map(|(a, c)| (a - c) * (a - c)).sum::<f64>().sqrt();
     let h_norm = crate::model::symmetric_norm1(h);
     y.iter().all(|v| v.is_finite()) && res <= 1e-12 * (h_norm * dot(&y, &y).sqrt() + dot(&b, &b).sqrt())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The count of negative eigenvalues off `r` from the inertia rule
+    /// against a dense eigendecomposition of the compressed matrix, over
+    /// random symmetric matrices with zero to three negative eigenvalues
+    /// and random directions, some nearly along a negative eigenvector.
+    #[test]
+    fn negative_off_rotation_matches_the_compressed_spectrum() {
+        let mut rng = SplitMix64::new(2024);
+        let n = 9;
+        let mut cases = [0usize; 2];
+        for case in 0..400 {
+            let q = DMatrix::from_fn(n, n, |_, _| rng.uniform_pm1()).qr().q();
+            let negatives = case % 4;
+            let lambda: Vec<f64> = (0..n).map(|i| if i < negatives { -(0.01 + rng.uniform_pm1().abs()) } else { 1e-3 + 10.0 * rng.uniform_pm1().abs() }).collect();
+            let a = &q * DMatrix::from_diagonal(&nalgebra::DVector::from_vec(lambda)) * q.transpose();
+            // r: random, or within 1e-2 of the first eigenvector (a negative one where there is one)
+            let mut r = nalgebra::DVector::from_fn(n, |_, _| rng.uniform_pm1());
+            if case % 3 == 0 {
+                r = q.column(0) + 1e-2 * r;
+            }
+            let c = (r.transpose() * a.clone().try_inverse().unwrap() * &r)[(0, 0)];
+            // an orthonormal basis of r's complement: the last n - 1 columns of a QR of [r, I]
+            let mut m = DMatrix::identity(n, n);
+            m.set_column(0, &r);
+            let z = m.qr().q().columns(1, n - 1).into_owned();
+            let compressed = z.transpose() * &a * &z;
+            let expected = SymmetricEigen::new(compressed).eigenvalues.iter().filter(|&&v| v < 0.0).count();
+            assert_eq!(negative_off_rotation(negatives, c), Some(expected), "case {case}: {negatives} negative, c = {c:e}");
+            cases[usize::from(c < 0.0)] += 1;
+        }
+        // both signs of c were met
+        assert!(cases[0] > 50 && cases[1] > 50, "{cases:?}");
+        assert_eq!(negative_off_rotation(1, 0.0), None);
+        assert_eq!(negative_off_rotation(0, -1.0), None);
+    }
 }
