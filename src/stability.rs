@@ -196,9 +196,10 @@ pub fn analyze_factored(p: &Problem, x: &[f64], all: bool) -> Result<(Stability,
 /// the compressed indefinite `H^-1` gives the lowest eigenvalue off the
 /// rotation as on a definite one; else Lanczos on the indefinite `H^-1`
 /// gives the negative eigenvalue nearest zero, the one that crossed, as
-/// sharply, accepted when a solve's residual is small. Else (after a zero pivot, the unshifted `L L^T` first; an
-/// inaccurate solve; a negative value within the saddle tolerance) `H + s I`
-/// by Cholesky with the smallest `s` of a schedule that works. A shift far
+/// sharply, accepted when a solve's residual is small. Else (after a zero
+/// pivot, the unshifted `L L^T` first; an inaccurate solve; a negative
+/// value within the saddle tolerance) `H + s I` by Cholesky with the
+/// smallest `s` of a schedule that works. A shift far
 /// above `|lambda|` squeezes the soft eigenvalues together (`1/(lambda_i +
 /// s)`) so that Lanczos cannot tell them apart: a saddle with `lambda =
 /// -1e-5` beside a mode at `4e-4` under a shift of 1.7 (R = 100) was
@@ -239,9 +240,10 @@ pub fn analyze_reusing(p: &Problem, x: &[f64], all: bool, chol: Cholesky) -> Res
         return Ok(definite(p, x, n, steps, chol, 0.0, all, lambda_rotation, &r, &proj_free, &proj_rot));
     }
     if factored && solves_accurately(&h, &mut chol) {
-        // the indefinite inverse: the negative eigenvalue nearest zero,
-        // trusted when converged, confirmed by its Rayleigh quotient and
-        // beyond the saddle tolerance (else the shifted factorization
+        // the indefinite inverse: definite off the rotation (by inertia),
+        // its lowest eigenvalue there; else the negative eigenvalue nearest
+        // zero, trusted when converged, confirmed by its Rayleigh quotient
+        // and beyond the saddle tolerance (else the shifted factorization
         // below decides, which finds the lowest eigenvalue)
         let negative = chol.negative_pivots().unwrap_or(usize::MAX);
         let cell = std::cell::RefCell::new(std::mem::take(&mut chol));
@@ -266,19 +268,19 @@ pub fn analyze_reusing(p: &Problem, x: &[f64], all: bool, chol: Cholesky) -> Res
                     Stability { lambda_min: 1.0 / theta, lambda_min_all, lambda_rotation, shift: 0.0, steps: k, residual, mode }
                 })
             } else {
-            let (theta, mode, k, residual) = lanczos(n, steps, &op_rot, &proj_rot, Wanted::MostNegative);
-            let mut hv = vec![0.0; n];
-            p.hvp(x, &mode, &mut hv);
-            let confirmed = confirms_saddle(theta, residual, dot(&mode, &hv));
-            confirmed.then(|| {
-                let lambda_min_all = if all {
-                    let t = lanczos(n, steps, &op, &proj_free, Wanted::MostNegative).0;
-                    if t < 0.0 { 1.0 / t } else { 1.0 / theta }
-                } else {
-                    f64::NAN
-                };
-                Stability { lambda_min: 1.0 / theta, lambda_min_all, lambda_rotation, shift: 0.0, steps: k, residual, mode }
-            })
+                let (theta, mode, k, residual) = lanczos(n, steps, &op_rot, &proj_rot, Wanted::MostNegative);
+                let mut hv = vec![0.0; n];
+                p.hvp(x, &mode, &mut hv);
+                let confirmed = confirms_saddle(theta, residual, dot(&mode, &hv));
+                confirmed.then(|| {
+                    let lambda_min_all = if all {
+                        let t = lanczos(n, steps, &op, &proj_free, Wanted::MostNegative).0;
+                        if t < 0.0 { 1.0 / t } else { 1.0 / theta }
+                    } else {
+                        f64::NAN
+                    };
+                    Stability { lambda_min: 1.0 / theta, lambda_min_all, lambda_rotation, shift: 0.0, steps: k, residual, mode }
+                })
             }
         };
         chol = cell.into_inner();
