@@ -199,9 +199,9 @@ pub fn analyze_factored(p: &Problem, x: &[f64], all: bool) -> Result<(Stability,
 /// sharply, accepted when a solve's residual is small. Else (after a zero
 /// pivot, the unshifted `L L^T` first; an inaccurate solve; a negative
 /// value within the saddle tolerance) `H + s I` by Cholesky with the
-/// smallest `s` of a schedule that works. A shift far
-/// above `|lambda|` squeezes the soft eigenvalues together (`1/(lambda_i +
-/// s)`) so that Lanczos cannot tell them apart: a saddle with `lambda =
+/// smallest `s` of a schedule that works. A shift far above `|lambda|`
+/// squeezes the soft eigenvalues together (`1/(lambda_i + s)`) so that
+/// Lanczos cannot tell them apart: a saddle with `lambda =
 /// -1e-5` beside a mode at `4e-4` under a shift of 1.7 (R = 100) was
 /// reported as a minimum with `lambda = +4e-4`.
 pub fn analyze_reusing(p: &Problem, x: &[f64], all: bool, chol: Cholesky) -> Result<(Stability, Cholesky), String> {
@@ -249,39 +249,41 @@ pub fn analyze_reusing(p: &Problem, x: &[f64], all: bool, chol: Cholesky) -> Res
         let cell = std::cell::RefCell::new(std::mem::take(&mut chol));
         let found = {
             let (op, op_rot, r_inv_r) = compressed(&cell, &r);
-            if negative_off_rotation(negative, r_inv_r) == Some(0) {
-                // definite off the rotation: the negative eigenvalue is the
-                // pinned rotation's own (the discrete ring's corrugation
-                // against the pin), and the lowest eigenvalue off it comes
-                // from this factor as from a definite one. (A shifted
-                // factorization, tried next otherwise, squeezed the soft
-                // eigenvalues together: at the paper sheet's d-cone its
-                // checks stopped at 60 Lanczos steps, residual 1e-3.)
-                let (theta, mode, k, residual) = lanczos(n, steps, &op_rot, &proj_rot, Wanted::Largest);
-                (theta > 0.0 && residual <= TRUSTED_RESIDUAL).then(|| {
-                    let lambda_min_all = if all {
-                        let t = lanczos(n, steps, &op, &proj_free, Wanted::MostNegative).0;
-                        if t < 0.0 { 1.0 / t } else { f64::NAN }
-                    } else {
-                        f64::NAN
-                    };
-                    Stability { lambda_min: 1.0 / theta, lambda_min_all, lambda_rotation, shift: 0.0, steps: k, residual, mode }
-                })
+            // definite off the rotation: the negative eigenvalue is the
+            // pinned rotation's own (the discrete ring's corrugation against
+            // the pin), and the lowest eigenvalue off it comes from this
+            // factor as from a definite one. (A shifted factorization, tried
+            // next otherwise, squeezed the soft eigenvalues together: at the
+            // paper sheet's d-cone its checks stopped at 60 Lanczos steps,
+            // residual 1e-3.)
+            let definite_off = negative_off_rotation(negative, r_inv_r) == Some(0);
+            let wanted = if definite_off { Wanted::Largest } else { Wanted::MostNegative };
+            let (theta, mode, k, residual) = lanczos(n, steps, &op_rot, &proj_rot, wanted);
+            let accepted = if definite_off {
+                theta > 0.0 && residual <= TRUSTED_RESIDUAL
             } else {
-                let (theta, mode, k, residual) = lanczos(n, steps, &op_rot, &proj_rot, Wanted::MostNegative);
                 let mut hv = vec![0.0; n];
                 p.hvp(x, &mode, &mut hv);
-                let confirmed = confirms_saddle(theta, residual, dot(&mode, &hv));
-                confirmed.then(|| {
-                    let lambda_min_all = if all {
-                        let t = lanczos(n, steps, &op, &proj_free, Wanted::MostNegative).0;
-                        if t < 0.0 { 1.0 / t } else { 1.0 / theta }
-                    } else {
+                confirms_saddle(theta, residual, dot(&mode, &hv))
+            };
+            accepted.then(|| {
+                // the negative eigenvalue of everything nearest zero; where
+                // Lanczos finds none, the saddle's own, or unknown (NaN)
+                // where only the rotation is unstable
+                let lambda_min_all = if all {
+                    let t = lanczos(n, steps, &op, &proj_free, Wanted::MostNegative).0;
+                    if t < 0.0 {
+                        1.0 / t
+                    } else if definite_off {
                         f64::NAN
-                    };
-                    Stability { lambda_min: 1.0 / theta, lambda_min_all, lambda_rotation, shift: 0.0, steps: k, residual, mode }
-                })
-            }
+                    } else {
+                        1.0 / theta
+                    }
+                } else {
+                    f64::NAN
+                };
+                Stability { lambda_min: 1.0 / theta, lambda_min_all, lambda_rotation, shift: 0.0, steps: k, residual, mode }
+            })
         };
         chol = cell.into_inner();
         if let Some(stability) = found {
