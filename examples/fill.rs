@@ -3,8 +3,8 @@
 //! `cargo run --release --example fill -- DIR [LEAF ...]` reads DIR's
 //! checkpoint, assembles the Hessian at its state and factorizes it with the
 //! geometric nested dissection at each leaf size (default `ordering::LEAF`), each with
-//! faer's default supernode relaxation and with a stricter one, and with
-//! faer's AMD.
+//! faer's default supernode relaxation and with a stricter one, with METIS'
+//! nested dissection (the solver's ordering) and with faer's AMD.
 use dcone::continuation::output::read_checkpoint;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
@@ -39,6 +39,11 @@ fn main() -> anyhow::Result<()> {
         variants.push((format!("nd leaf {leaf}"), Some(order.clone()), None));
         variants.push((format!("nd leaf {leaf} strict relax"), Some(order), Some(strict)));
     }
+    let t = Instant::now();
+    if let Some(order) = dcone::ordering::metis_order(s.as_ref()) {
+        println!("  METIS nested dissection: order {:.2} s", t.elapsed().as_secs_f64());
+        variants.push(("metis".into(), Some(order), None));
+    }
     variants.push(("amd".into(), None, None));
     for (name, order, relax) in variants {
         let t = Instant::now();
@@ -59,9 +64,10 @@ fn main() -> anyhow::Result<()> {
         let t = Instant::now();
         let ok = sym.factorize_numeric_llt(&mut val, h.as_ref(), Side::Lower, LltRegularization::default(), Par::Seq, MemStack::new(&mut work), Default::default()).is_ok();
         println!(
-            "{name:>28}: factor {:>11} values ({:.0} MB), scratch {:.0} MB, symbolic {t_sym:.2} s, numeric {:.2} s{}",
+            "{name:>28}: factor {:>11} values ({:.0} MB), {:.3e} flops, scratch {:.0} MB, symbolic {t_sym:.2} s, numeric {:.2} s{}",
             sym.len_val(),
             sym.len_val() as f64 * 8e-6,
+            dcone::sparse_cholesky::factor_flops(&sym),
             req.size_bytes() as f64 * 1e-6,
             t.elapsed().as_secs_f64(),
             if ok { "" } else { " (not definite)" }

@@ -2,7 +2,7 @@
 //! Hessian and the rate its numeric factorization reaches on this machine:
 //! `cargo run --release --example flops -- [SCENE]` (default the paper's
 //! sheet, `problems/bench/r290_flat.toml`). The flops are counted from the
-//! supernodal structure of the nested-dissection ordering the solver uses
+//! supernodal structure of the ordering the solver uses (METIS)
 //! (`w^3/3 + p w^2 + p^2 w` for a supernode of `w` columns and `p` rows
 //! below them), by supernode width; the numeric factorization is timed once more at
 //! that shift, on one thread.
@@ -28,9 +28,8 @@ fn main() -> anyhow::Result<()> {
     let (mut flops, mut nnz) = (0f64, 0f64);
     let mut by_width = [0f64; 6];
     for k in 0..sn.n_supernodes() {
-        let w = (end[k] - begin[k]) as f64;
-        let rows = sn.supernode(k).pattern().len() as f64;
-        let f = w * w * w / 3.0 + rows * w * w + rows * rows * w;
+        let (w, rows) = ((end[k] - begin[k]) as f64, sn.supernode(k).pattern().len() as f64);
+        let f = dcone::sparse_cholesky::supernode_flops((end[k] - begin[k]) as usize, sn.supernode(k).pattern().len());
         flops += f;
         nnz += w * (w + 1.0) / 2.0 + rows * w;
         let bin = match end[k] - begin[k] {

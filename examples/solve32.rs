@@ -1,6 +1,7 @@
 //! Time of a solve with the sparse Cholesky factor of a run's Hessian, its
 //! values in double and in single precision (`Cholesky::demote`):
-//! `cargo run --release --example solve32 -- DIR` reads DIR's checkpoint;
+//! `cargo run --release --example solve32 -- DIR [geometric]` reads DIR's checkpoint
+//! (`geometric`: the geometric nested dissection instead of the solver's METIS order);
 //! with `KERNELS=1` it also times the sweeps alone against faer's solve on
 //! faer's own factor of the same matrix.
 use dcone::continuation::output::read_checkpoint;
@@ -14,7 +15,13 @@ fn main() -> anyhow::Result<()> {
     model.refresh(&state.x);
     let mut h = model.assemble_hessian(&state.x, None);
     let scale = dcone::minimize::newton::diagonal_scale(&h);
-    let mut chol = dcone::sparse_cholesky::Cholesky::default();
+    // the solver's ordering (METIS), or with `geometric` the geometric nested dissection
+    let geometric = std::env::args().nth(2).as_deref() == Some("geometric");
+    let mut chol = if geometric {
+        dcone::sparse_cholesky::Cholesky::with_order(dcone::ordering::vertex_order_with(h.symbolic(), &state.x, dcone::ordering::LEAF))
+    } else {
+        dcone::sparse_cholesky::Cholesky::default()
+    };
     anyhow::ensure!(chol.factor(&mut h, 1e-3 * scale, &state.x), "not definite");
     let n = h.ncols();
     let b: Vec<f64> = (0..n).map(|k| ((k * 7919) % 101) as f64 / 50.0 - 1.0).collect();

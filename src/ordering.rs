@@ -1,13 +1,16 @@
-//! A fill-reducing ordering for the sheet's Hessian: geometric nested
-//! dissection on the vertex positions.
+//! A fill-reducing ordering for the sheet's Hessian: METIS' multilevel
+//! nested dissection (`METIS_NodeND`) of the vertex graph, with a geometric
+//! nested dissection on the vertex positions as its fallback and reference.
 //!
 //! The Hessian couples each vertex to its mesh neighbours (bonds, hinges) and
-//! contacts; the mesh is a surface, so splitting the vertices at the median of
-//! their widest coordinate and numbering the boundary layer (the separator)
-//! last, recursively, gives the O(n log n) fill of nested dissection
-//! (measured on the flat R = 100 sheet: 28.5M nonzeros in the factor against
-//! 32.9M with faer's default AMD ordering).
-//! Each vertex's three coordinates stay together.
+//! contacts, so the ordering works on vertices, each vertex's three
+//! coordinates kept together. The geometric dissection splits the vertices at
+//! the median of their widest coordinate and numbers the boundary layer (the
+//! separator) last, recursively: on the flat R = 100 sheet 26.1M nonzeros in
+//! the factor against 32.9M with faer's AMD. But on a folded sheet a cut
+//! through space crosses several layers, and their contacts: at R = 100,
+//! z = 16.8 sigma, 31.2M against METIS' 25.0M; METIS partitions the graph
+//! itself (`examples/fill.rs`, README, Where the time goes).
 use faer::sparse::SymbolicSparseColMatRef;
 
 /// Vertex adjacency from a pattern with 3x3 blocks (vertex `v` = rows
@@ -92,9 +95,51 @@ pub fn nested_dissection(pattern: SymbolicSparseColMatRef<'_, u32>, x: &[f64]) -
     permutation(&vertex_order(pattern, x))
 }
 
-/// The nested-dissection order of the vertices (`order[new] = old vertex`).
+/// The fill-reducing order of the vertices (`order[new] = old vertex`):
+/// [`metis_order`], or the geometric dissection of the positions `x` where
+/// METIS fails.
 pub fn vertex_order(pattern: SymbolicSparseColMatRef<'_, u32>, x: &[f64]) -> Vec<u32> {
-    vertex_order_with(pattern, x, LEAF)
+    metis_order(pattern).unwrap_or_else(|| vertex_order_with(pattern, x, LEAF))
+}
+
+/// METIS' nested dissection of the vertex graph (`METIS_NodeND`, default
+/// options: its fixed seed makes the order a function of the pattern
+/// alone); None where METIS reports an error.
+pub fn metis_order(pattern: SymbolicSparseColMatRef<'_, u32>) -> Option<Vec<u32>> {
+    let adj = vertex_graph(pattern);
+    let nv = adj.len();
+    if nv == 0 {
+        return Some(Vec::new());
+    }
+    let mut xadj: Vec<metis_sys::idx_t> = Vec::with_capacity(nv + 1);
+    let mut adjncy: Vec<metis_sys::idx_t> = Vec::with_capacity(adj.iter().map(Vec::len).sum());
+    xadj.push(0);
+    for a in &adj {
+        adjncy.extend(a.iter().map(|&u| u as metis_sys::idx_t));
+        xadj.push(metis_sys::idx_t::try_from(adjncy.len()).ok()?);
+    }
+    let mut n = metis_sys::idx_t::try_from(nv).ok()?;
+    let (mut perm, mut iperm) = (vec![0 as metis_sys::idx_t; nv], vec![0 as metis_sys::idx_t; nv]);
+    let mut options = [0 as metis_sys::idx_t; metis_sys::METIS_NOPTIONS as usize];
+    // SAFETY: the arrays have the lengths METIS_NodeND reads and writes (n + 1
+    // offsets, their adjacency, n entries of each permutation, METIS_NOPTIONS
+    // options), and no vertex weights are passed.
+    let status = unsafe {
+        metis_sys::METIS_SetDefaultOptions(options.as_mut_ptr());
+        metis_sys::METIS_NodeND(&mut n, xadj.as_mut_ptr(), adjncy.as_mut_ptr(), std::ptr::null_mut(), options.as_mut_ptr(), perm.as_mut_ptr(), iperm.as_mut_ptr())
+    };
+    if status != metis_sys::rstatus_et_METIS_OK {
+        return None;
+    }
+    // perm[new] = old: the order itself, checked to be a permutation
+    let order: Vec<u32> = perm.iter().map(|&v| v as u32).collect();
+    let mut seen = vec![false; nv];
+    for &v in &order {
+        if (v as usize) >= nv || std::mem::replace(&mut seen[v as usize], true) {
+            return None;
+        }
+    }
+    Some(order)
 }
 
 /// Parts of at most this many vertices are not dissected further (64
@@ -122,4 +167,68 @@ pub fn permutation(order: &[u32]) -> (Vec<u32>, Vec<u32>) {
         inv[old as usize] = new as u32;
     }
     (fwd, inv)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, SymmetricOrdering};
+    use faer::sparse::{SparseColMat, Triplet};
+    use faer::Side;
+
+    /// An `m x m` grid of 3-dof vertices coupled to their first and second
+    /// neighbours (as bonds and hinges couple a lattice), lower triangle.
+    fn grid(m: usize) -> SparseColMat<u32, f64> {
+        let id = |i: usize, j: usize| i * m + j;
+        let mut t = Vec::new();
+        for i in 0..m {
+            for j in 0..m {
+                let v = id(i, j);
+                for a in 0..3 {
+                    t.push(Triplet::new((3 * v + a) as u32, (3 * v + a) as u32, 1.0));
+                }
+                for (p, q) in [(i + 1, j), (i, j + 1), (i + 1, j + 1), (i + 2, j), (i, j + 2)] {
+                    if p < m && q < m {
+                        let u = id(p, q);
+                        for a in 0..3 {
+                            for b in 0..3 {
+                                t.push(Triplet::new((3 * u + a) as u32, (3 * v + b) as u32, 0.1));
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        SparseColMat::try_new_from_triplets(3 * m * m, 3 * m * m, &t).unwrap()
+    }
+
+    fn factor_values(h: &SparseColMat<u32, f64>, order: &[u32]) -> usize {
+        let (fwd, inv) = permutation(order);
+        let perm = faer::perm::PermRef::new_checked(&fwd, &inv, fwd.len());
+        factorize_symbolic_cholesky(h.symbolic(), Side::Lower, SymmetricOrdering::Custom(perm), Default::default()).unwrap().len_val()
+    }
+
+    #[test]
+    fn metis_orders_a_folded_sheet_with_less_fill_than_a_cut_through_space() {
+        let m = 40;
+        let h = grid(m);
+        // the sheet folded in two along its middle row: the halves lie 0.5
+        // apart, one above the other, so a plane cut crosses both layers
+        // (METIS 693,276 values in the factor, the geometric cut 977,265)
+        let x: Vec<f64> = (0..m * m)
+            .flat_map(|v| {
+                let (i, j) = ((v / m) as f64, (v % m) as f64);
+                let c = (m as f64 - 1.0) / 2.0;
+                if i <= c { [i, j, 0.0] } else { [2.0 * c - i, j, 0.5] }
+            })
+            .collect();
+        let order = metis_order(h.symbolic()).expect("METIS orders the grid");
+        let mut sorted = order.clone();
+        sorted.sort_unstable();
+        assert_eq!(sorted, (0..(m * m) as u32).collect::<Vec<_>>(), "a permutation of the vertices");
+        assert_eq!(metis_order(h.symbolic()).unwrap(), order, "the same order for the same pattern");
+        assert_eq!(vertex_order(h.symbolic(), &x), order, "the solver's order is METIS'");
+        let (metis, geometric) = (factor_values(&h, &order), factor_values(&h, &vertex_order_with(h.symbolic(), &x, LEAF)));
+        assert!((metis as f64) < 0.8 * geometric as f64, "METIS {metis} values in the factor against the geometric dissection's {geometric}");
+    }
 }

@@ -347,6 +347,26 @@ impl Cholesky {
     }
 }
 
+/// The floating-point work of a supernode of `width` columns with `rows`
+/// rows below them in a supernodal Cholesky factorization:
+/// `w^3/3 + p w^2 + p^2 w` (its dense factor, its panel's solve, its update).
+pub fn supernode_flops(width: usize, rows: usize) -> f64 {
+    let (w, p) = (width as f64, rows as f64);
+    w * w * w / 3.0 + p * w * w + p * p * w
+}
+
+/// The floating-point work of a numeric factorization with this symbolic
+/// analysis (0 for a simplicial one): the sum of [`supernode_flops`].
+pub fn factor_flops(sym: &SymbolicCholesky<u32>) -> f64 {
+    match sym.raw() {
+        SymbolicCholeskyRaw::Supernodal(sn) => {
+            let (begin, end) = (sn.supernode_begin(), sn.supernode_end());
+            (0..sn.n_supernodes()).map(|k| supernode_flops((end[k] - begin[k]) as usize, sn.supernode(k).pattern().len())).sum()
+        }
+        _ => 0.0,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::Cholesky;
