@@ -8,9 +8,10 @@
 //! the median of their widest coordinate and numbers the boundary layer (the
 //! separator) last, recursively: on the flat R = 100 sheet 26.1M nonzeros in
 //! the factor against 32.9M with faer's AMD. But on a folded sheet a cut
-//! through space crosses several layers, and their contacts: at R = 100,
-//! z = 16.8 sigma, 31.2M against METIS' 25.0M; METIS partitions the graph
-//! itself (`examples/fill.rs`, README, Where the time goes).
+//! through space crosses several layers, and its separators multiply: at
+//! R = 100, z = 16.84 sigma, 31.2M against METIS' 25.1M (1.95e10 flops
+//! against 1.23e10); METIS partitions the graph itself (`examples/fill.rs`,
+//! README, Where the time goes: METIS' ordering).
 use faer::sparse::SymbolicSparseColMatRef;
 
 /// Vertex adjacency from a pattern with 3x3 blocks (vertex `v` = rows
