@@ -28,11 +28,12 @@ fn main() -> anyhow::Result<()> {
     let (mut flops, mut nnz) = (0f64, 0f64);
     let mut by_width = [0f64; 6];
     for k in 0..sn.n_supernodes() {
-        let (w, rows) = ((end[k] - begin[k]) as f64, sn.supernode(k).pattern().len() as f64);
-        let f = dcone::sparse_cholesky::supernode_flops((end[k] - begin[k]) as usize, sn.supernode(k).pattern().len());
+        let (width, below) = ((end[k] - begin[k]) as usize, sn.supernode(k).pattern().len());
+        let f = dcone::sparse_cholesky::supernode_flops(width, below);
+        let (w, rows) = (width as f64, below as f64);
         flops += f;
         nnz += w * (w + 1.0) / 2.0 + rows * w;
-        let bin = match end[k] - begin[k] {
+        let bin = match width {
             0..=8 => 0,
             9..=32 => 1,
             33..=128 => 2,
