@@ -21,6 +21,12 @@ use faer::sparse::linalg::cholesky::supernodal::SymbolicSupernodalCholesky;
 /// A stored factor value, read as `f64`.
 pub trait Stored: Copy {
     fn get(self) -> f64;
+    /// Four consecutive values from `p`, widened to `f64` lanes.
+    ///
+    /// # Safety
+    /// `p` must point to four readable values, and the processor must have AVX2.
+    #[cfg(target_arch = "x86_64")]
+    unsafe fn load4(p: *const Self) -> std::arch::x86_64::__m256d;
 }
 
 impl Stored for f32 {
@@ -28,12 +34,25 @@ impl Stored for f32 {
     fn get(self) -> f64 {
         self as f64
     }
+    #[cfg(target_arch = "x86_64")]
+    #[inline]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn load4(p: *const f32) -> std::arch::x86_64::__m256d {
+        use std::arch::x86_64::*;
+        _mm256_cvtps_pd(_mm_loadu_ps(p))
+    }
 }
 
 impl Stored for f64 {
     #[inline(always)]
     fn get(self) -> f64 {
         self
+    }
+    #[cfg(target_arch = "x86_64")]
+    #[inline]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn load4(p: *const f64) -> std::arch::x86_64::__m256d {
+        std::arch::x86_64::_mm256_loadu_pd(p)
     }
 }
 
@@ -65,9 +84,9 @@ fn axpy<T: Stored>(y: &mut [f64], a: &[T], t: f64) {
 }
 
 /// Solves `L L^T y = x` in place, `x` in the factor's permuted order;
-/// `tmp` is scratch (grown to the longest supernode pattern). The sweeps
-/// are compiled for AVX2 and FMA too, and run so where the processor has
-/// them (the results are the same to round-off).
+/// `tmp` is scratch (grown to the longest supernode pattern). Where the
+/// processor has AVX2 and FMA the kernels over `BLOCK` columns are written
+/// in its instructions ([`Avx2`]; the results are the same to round-off).
 pub fn solve_permuted<T: Stored>(sym: &SymbolicSupernodalCholesky<u32>, val: &[T], x: &mut [f64], tmp: &mut Vec<f64>) {
     #[cfg(target_arch = "x86_64")]
     {
@@ -77,62 +96,234 @@ pub fn solve_permuted<T: Stored>(sym: &SymbolicSupernodalCholesky<u32>, val: &[T
             return;
         }
     }
-    sweeps(sym, val, x, tmp)
+    sweeps::<T, Portable>(sym, val, x, tmp)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 unsafe fn sweeps_avx2<T: Stored>(sym: &SymbolicSupernodalCholesky<u32>, val: &[T], x: &mut [f64], tmp: &mut Vec<f64>) {
-    sweeps(sym, val, x, tmp)
+    sweeps::<T, Avx2>(sym, val, x, tmp)
 }
 
-/// Columns taken together below a supernode's diagonal block (each pass
-/// over the gathered pattern then serves four columns).
-const BLOCK: usize = 4;
+/// Columns taken together (each pass over the rows they share then serves
+/// `BLOCK` columns: eight independent sums in a dot product, one load and
+/// store of the target per eight columns in an axpy). A supernode's last
+/// `nc % BLOCK` columns go in panels of 4, 2 and 1.
+const BLOCK: usize = 8;
 
-/// `y -= sum_c a_c t_c` over `BLOCK` stored columns.
-#[inline(always)]
-fn axpy_block<T: Stored>(y: &mut [f64], a: [&[T]; BLOCK], t: [f64; BLOCK]) {
-    let n = y.len();
-    let [a0, a1, a2, a3] = a;
-    let (a0, a1, a2, a3) = (&a0[..n], &a1[..n], &a2[..n], &a3[..n]);
-    for i in 0..n {
-        y[i] -= a0[i].get() * t[0] + a1[i].get() * t[1] + a2[i].get() * t[2] + a3[i].get() * t[3];
+/// The sweeps' kernels over `W` stored columns of equal length.
+trait Kernels<T: Stored> {
+    /// `y -= sum_c a_c t_c`.
+    fn axpy_cols<const W: usize>(y: &mut [f64], a: [&[T]; W], t: [f64; W]);
+    /// `[sum_i a_c[i] b[i]]` for each column `c`.
+    fn dot_cols<const W: usize>(a: [&[T]; W], b: &[f64]) -> [f64; W];
+}
+
+/// The kernels in plain Rust, for any processor.
+struct Portable;
+
+impl<T: Stored> Kernels<T> for Portable {
+    #[inline(always)]
+    fn axpy_cols<const W: usize>(y: &mut [f64], a: [&[T]; W], t: [f64; W]) {
+        let n = y.len();
+        let a = a.map(|c| &c[..n]);
+        for i in 0..n {
+            let mut s = 0.0;
+            for c in 0..W {
+                s += a[c][i].get() * t[c];
+            }
+            y[i] -= s;
+        }
+    }
+
+    #[inline(always)]
+    fn dot_cols<const W: usize>(a: [&[T]; W], b: &[f64]) -> [f64; W] {
+        a.map(|c| dot(&c[..b.len()], b))
     }
 }
 
-/// `[sum_i a_c[i] b[i]]` for `BLOCK` stored columns (four partial sums each).
-#[inline(always)]
-fn dot_block<T: Stored>(a: [&[T]; BLOCK], b: &[f64]) -> [f64; BLOCK] {
-    let n = b.len();
+/// The kernels in AVX2 and FMA instructions, four rows to a register:
+/// constructed only where the processor has them ([`solve_permuted`]).
+#[cfg(target_arch = "x86_64")]
+struct Avx2;
+
+#[cfg(target_arch = "x86_64")]
+impl<T: Stored> Kernels<T> for Avx2 {
+    #[inline(always)]
+    fn axpy_cols<const W: usize>(y: &mut [f64], a: [&[T]; W], t: [f64; W]) {
+        // SAFETY: Avx2 is used only where the processor has AVX2 and FMA
+        unsafe { axpy_cols_avx2(y, a, t) }
+    }
+
+    #[inline(always)]
+    fn dot_cols<const W: usize>(a: [&[T]; W], b: &[f64]) -> [f64; W] {
+        // SAFETY: as above
+        unsafe { dot_cols_avx2(a, b) }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[inline]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn axpy_cols_avx2<T: Stored, const W: usize>(y: &mut [f64], a: [&[T]; W], t: [f64; W]) {
+    use std::arch::x86_64::*;
+    let n = y.len();
     let a = a.map(|c| &c[..n]);
-    let mut acc = [[0.0f64; 4]; BLOCK];
+    let tv = t.map(|v| _mm256_set1_pd(v));
     let whole = n / 4 * 4;
     let mut i = 0;
     while i < whole {
-        for c in 0..BLOCK {
-            for k in 0..4 {
-                acc[c][k] += a[c][i + k].get() * b[i + k];
+        // SAFETY: i + 4 <= n, and every column holds n values
+        unsafe {
+            // two chains of products, summed before they meet the target
+            let mut s = [_mm256_setzero_pd(); 2];
+            for c in 0..W {
+                s[c % 2] = _mm256_fmadd_pd(T::load4(a[c].as_ptr().add(i)), tv[c], s[c % 2]);
+            }
+            let p = y.as_mut_ptr().add(i);
+            _mm256_storeu_pd(p, _mm256_sub_pd(_mm256_loadu_pd(p), _mm256_add_pd(s[0], s[1])));
+        }
+        i += 4;
+    }
+    for i in whole..n {
+        let mut s = 0.0;
+        for c in 0..W {
+            s += a[c][i].get() * t[c];
+        }
+        y[i] -= s;
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[inline]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn dot_cols_avx2<T: Stored, const W: usize>(a: [&[T]; W], b: &[f64]) -> [f64; W] {
+    use std::arch::x86_64::*;
+    let n = b.len();
+    let a = a.map(|c| &c[..n]);
+    // at least four independent sums (two per column for narrow panels)
+    let (mut acc, mut acc2) = ([_mm256_setzero_pd(); W], [_mm256_setzero_pd(); W]);
+    let mut i = 0;
+    if W < 4 {
+        while i + 8 <= n {
+            // SAFETY: i + 8 <= n, and every column holds n values
+            unsafe {
+                let (b0, b1) = (_mm256_loadu_pd(b.as_ptr().add(i)), _mm256_loadu_pd(b.as_ptr().add(i + 4)));
+                for c in 0..W {
+                    acc[c] = _mm256_fmadd_pd(T::load4(a[c].as_ptr().add(i)), b0, acc[c]);
+                    acc2[c] = _mm256_fmadd_pd(T::load4(a[c].as_ptr().add(i + 4)), b1, acc2[c]);
+                }
+            }
+            i += 8;
+        }
+    }
+    while i + 4 <= n {
+        // SAFETY: i + 4 <= n, and every column holds n values
+        unsafe {
+            let bv = _mm256_loadu_pd(b.as_ptr().add(i));
+            for c in 0..W {
+                acc[c] = _mm256_fmadd_pd(T::load4(a[c].as_ptr().add(i)), bv, acc[c]);
             }
         }
         i += 4;
     }
-    let mut out = acc.map(|v| (v[0] + v[2]) + (v[1] + v[3]));
-    for i in whole..n {
-        for c in 0..BLOCK {
-            out[c] += a[c][i].get() * b[i];
+    let whole = i;
+    std::array::from_fn(|c| {
+        let mut l = [0.0f64; 4];
+        // SAFETY: l holds four f64
+        unsafe { _mm256_storeu_pd(l.as_mut_ptr(), _mm256_add_pd(acc[c], acc2[c])) };
+        let mut out = (l[0] + l[2]) + (l[1] + l[3]);
+        for i in whole..n {
+            out += a[c][i].get() * b[i];
         }
-    }
-    out
+        out
+    })
 }
 
+/// Asks for the first lines of the next supernode's values ahead of its
+/// sweep (the backward sweep walks the blocks from the end of the factor
+/// to its start, which the processor's prefetcher does not follow).
 #[inline(always)]
-fn sweeps<T: Stored>(sym: &SymbolicSupernodalCholesky<u32>, val: &[T], x: &mut [f64], tmp: &mut Vec<f64>) {
+fn prefetch<T>(block: &[T]) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        let bytes = std::mem::size_of_val(block).min(PREFETCH_BYTES);
+        let p = block.as_ptr() as *const i8;
+        for off in (0..bytes).step_by(64) {
+            // SAFETY: a prefetch of an address inside the slice; it reads nothing
+            unsafe { std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(p.add(off)) };
+        }
+    }
+}
+
+/// How much of a block [`prefetch`] asks for.
+const PREFETCH_BYTES: usize = 4096;
+
+/// Columns `j..j + W` of a supernode's block of `nr` rows, from row `from` on.
+#[inline(always)]
+fn panel<T, const W: usize>(block: &[T], nr: usize, j: usize, from: usize) -> [&[T]; W] {
+    std::array::from_fn(|k| &block[(j + k) * nr + from..(j + k + 1) * nr])
+}
+
+/// `y -= sum over columns j in j0..j1 of col(j)[from..] x_j` (`x_j = t[j - j0]`),
+/// in panels of `BLOCK`, 4, 2 and 1 columns.
+#[inline(always)]
+fn axpy_range<T: Stored, K: Kernels<T>>(y: &mut [f64], block: &[T], nr: usize, from: usize, j0: usize, t: &[f64]) {
+    let mut j = 0;
+    while j + BLOCK <= t.len() {
+        K::axpy_cols::<BLOCK>(y, panel(block, nr, j0 + j, from), std::array::from_fn(|k| t[j + k]));
+        j += BLOCK;
+    }
+    if j + 4 <= t.len() {
+        K::axpy_cols::<4>(y, panel(block, nr, j0 + j, from), std::array::from_fn(|k| t[j + k]));
+        j += 4;
+    }
+    if j + 2 <= t.len() {
+        K::axpy_cols::<2>(y, panel(block, nr, j0 + j, from), std::array::from_fn(|k| t[j + k]));
+        j += 2;
+    }
+    if j < t.len() {
+        K::axpy_cols::<1>(y, panel(block, nr, j0 + j, from), [t[j]]);
+    }
+}
+
+/// `out[j - j0] += col(j)[from..] . b` for columns `j` in `j0..j0 + out.len()`,
+/// in panels of `BLOCK`, 4, 2 and 1 columns.
+#[inline(always)]
+fn dot_range<T: Stored, K: Kernels<T>>(out: &mut [f64], block: &[T], nr: usize, from: usize, j0: usize, b: &[f64]) {
+    fn add<const W: usize>(out: &mut [f64], d: [f64; W]) {
+        out.iter_mut().zip(d).for_each(|(o, v)| *o += v);
+    }
+    let mut j = 0;
+    while j + BLOCK <= out.len() {
+        add(&mut out[j..], K::dot_cols::<BLOCK>(panel(block, nr, j0 + j, from), b));
+        j += BLOCK;
+    }
+    if j + 4 <= out.len() {
+        add(&mut out[j..], K::dot_cols::<4>(panel(block, nr, j0 + j, from), b));
+        j += 4;
+    }
+    if j + 2 <= out.len() {
+        add(&mut out[j..], K::dot_cols::<2>(panel(block, nr, j0 + j, from), b));
+        j += 2;
+    }
+    if j < out.len() {
+        add(&mut out[j..], K::dot_cols::<1>(panel(block, nr, j0 + j, from), b));
+    }
+}
+
+/// The forward and backward sweeps over the supernodes. A supernode's
+/// diagonal block is solved in panels of `BLOCK` columns (a small triangle
+/// column by column, then the panel's rows below it in one kernel call),
+/// and the rows below the block through a gathered copy of their entries.
+#[inline(always)]
+fn sweeps<T: Stored, K: Kernels<T>>(sym: &SymbolicSupernodalCholesky<u32>, val: &[T], x: &mut [f64], tmp: &mut Vec<f64>) {
     let ns = sym.n_supernodes();
     let (begin, end, cpv) = (sym.supernode_begin(), sym.supernode_end(), sym.col_ptr_for_val());
     assert_eq!(val.len(), cpv[ns] as usize, "factor values of another symbolic analysis");
     assert_eq!(x.len(), sym.nrows());
     let mut below: Vec<f64> = Vec::new();
+    let mut t = [0.0f64; BLOCK];
     // forward: L y = x
     for s in 0..ns {
         let (s0, nc) = (begin[s] as usize, (end[s] - begin[s]) as usize);
@@ -140,25 +331,28 @@ fn sweeps<T: Stored>(sym: &SymbolicSupernodalCholesky<u32>, val: &[T], x: &mut [
         let (nr, np) = (nc + pattern.len(), pattern.len());
         let block = &val[cpv[s] as usize..cpv[s + 1] as usize];
         let col = |j: usize| &block[j * nr..(j + 1) * nr];
-        // the diagonal block
-        for j in 0..nc {
-            let c = col(j);
-            let xj = x[s0 + j] / c[j].get();
-            x[s0 + j] = xj;
-            axpy(&mut x[s0 + j + 1..s0 + nc], &c[j + 1..nc], xj);
+        if s + 1 < ns {
+            prefetch(&val[cpv[s + 1] as usize..cpv[s + 2] as usize]);
+        }
+        // the diagonal block, a panel at a time (only the last panel is
+        // narrower, and no rows of the block follow it)
+        for j in (0..nc).step_by(BLOCK) {
+            let w = BLOCK.min(nc - j);
+            for jj in j..j + w {
+                let c = col(jj);
+                let xj = x[s0 + jj] / c[jj].get();
+                x[s0 + jj] = xj;
+                axpy(&mut x[s0 + jj + 1..s0 + j + w], &c[jj + 1..j + w], xj);
+            }
+            if j + w < nc {
+                t.copy_from_slice(&x[s0 + j..s0 + j + BLOCK]);
+                K::axpy_cols::<BLOCK>(&mut x[s0 + j + w..s0 + nc], panel(block, nr, j, j + w), t);
+            }
         }
         // below it: gathered, scattered once
         tmp.clear();
         tmp.resize(np, 0.0);
-        let mut j = 0;
-        while j + BLOCK <= nc {
-            let cols = [col(j), col(j + 1), col(j + 2), col(j + 3)].map(|c| &c[nc..]);
-            axpy_block(tmp, cols, [x[s0 + j], x[s0 + j + 1], x[s0 + j + 2], x[s0 + j + 3]]);
-            j += BLOCK;
-        }
-        for j in j..nc {
-            axpy(tmp, &col(j)[nc..], x[s0 + j]);
-        }
+        axpy_range::<T, K>(tmp, block, nr, nc, 0, &x[s0..s0 + nc]);
         for (k, &r) in pattern.iter().enumerate() {
             x[r as usize] += tmp[k];
         }
@@ -170,24 +364,28 @@ fn sweeps<T: Stored>(sym: &SymbolicSupernodalCholesky<u32>, val: &[T], x: &mut [
         let nr = nc + pattern.len();
         let block = &val[cpv[s] as usize..cpv[s + 1] as usize];
         let col = |j: usize| &block[j * nr..(j + 1) * nr];
+        if s > 0 {
+            prefetch(&val[cpv[s - 1] as usize..cpv[s] as usize]);
+        }
         tmp.clear();
         tmp.extend(pattern.iter().map(|&r| x[r as usize]));
         // every column's product with the rows below the block first
         below.clear();
         below.resize(nc, 0.0);
-        let mut j = 0;
-        while j + BLOCK <= nc {
-            let cols = [col(j), col(j + 1), col(j + 2), col(j + 3)].map(|c| &c[nc..]);
-            below[j..j + BLOCK].copy_from_slice(&dot_block(cols, tmp));
-            j += BLOCK;
-        }
-        for j in j..nc {
-            below[j] = dot(&col(j)[nc..], tmp);
-        }
-        for j in (0..nc).rev() {
-            let c = col(j);
-            let v = x[s0 + j] - below[j] - dot(&c[j + 1..nc], &x[s0 + j + 1..s0 + nc]);
-            x[s0 + j] = v / c[j].get();
+        dot_range::<T, K>(&mut below, block, nr, nc, 0, tmp);
+        // the diagonal block, the forward's panels in reverse: a panel's
+        // products with the rows after it, then its triangle
+        for lo in (0..nc).step_by(BLOCK).rev() {
+            let hi = (lo + BLOCK).min(nc);
+            if hi < nc {
+                let d = K::dot_cols::<BLOCK>(panel(block, nr, lo, hi), &x[s0 + hi..s0 + nc]);
+                below[lo..hi].iter_mut().zip(d).for_each(|(b, v)| *b += v);
+            }
+            for jj in (lo..hi).rev() {
+                let c = col(jj);
+                let v = x[s0 + jj] - below[jj] - dot(&c[jj + 1..hi], &x[s0 + jj + 1..s0 + hi]);
+                x[s0 + jj] = v / c[jj].get();
+            }
         }
     }
 }
@@ -240,29 +438,40 @@ mod tests {
         sym.factorize_numeric_llt(&mut val, a.as_ref(), Side::Lower, LltRegularization::default(), Par::Seq, MemStack::new(&mut work), Default::default()).unwrap();
         let SymbolicCholeskyRaw::Supernodal(sn) = sym.raw() else { panic!("a supernodal factor expected at n = {n}") };
         assert!((0..sn.n_supernodes()).any(|s| !sn.supernode(s).pattern().is_empty() && sn.supernode_end()[s] - sn.supernode_begin()[s] > 1));
+        // every kernel width is used: panels of BLOCK with rows of the
+        // diagonal block after them, and remainders of 4, 2 and 1 columns
+        let widths: Vec<usize> = (0..sn.n_supernodes()).map(|s| (sn.supernode_end()[s] - sn.supernode_begin()[s]) as usize).collect();
+        assert!(widths.iter().any(|&w| w > 2 * super::BLOCK), "widths {widths:?}");
+        for bit in [4, 2, 1] {
+            assert!(widths.iter().any(|&w| w % super::BLOCK & bit != 0), "no remainder with {bit} in widths {widths:?}");
+        }
         let b: Vec<f64> = (0..n).map(|k| ((k * 7919) % 101) as f64 / 50.0 - 1.0).collect();
         // faer's own solve
         let mut want = b.clone();
         let mut sw = MemBuffer::new(sym.solve_in_place_scratch::<f64>(1, Par::Seq));
         LltRef::new(&sym, &val).solve_in_place_with_conj(Conj::No, faer::MatMut::from_column_major_slice_mut(&mut want, n, 1), Par::Seq, MemStack::new(&mut sw));
         let (fwd, inv) = sym.perm().map(|p| p.arrays()).map(|(f, i)| (f.to_vec(), i.to_vec())).unwrap();
-        let run = |single: bool| -> Vec<f64> {
+        // the kernels the processor runs (solve_permuted) or the portable ones
+        let run = |single: bool, portable: bool| -> Vec<f64> {
             let mut x: Vec<f64> = fwd.iter().map(|&f| b[f as usize]).collect();
             let mut tmp = Vec::new();
-            if single {
-                let v32: Vec<f32> = val.iter().map(|&v| v as f32).collect();
-                solve_permuted(sn, &v32, &mut x, &mut tmp);
-            } else {
-                solve_permuted(sn, &val, &mut x, &mut tmp);
+            let v32: Vec<f32> = val.iter().map(|&v| v as f32).collect();
+            match (single, portable) {
+                (true, false) => solve_permuted(sn, &v32, &mut x, &mut tmp),
+                (false, false) => solve_permuted(sn, &val, &mut x, &mut tmp),
+                (true, true) => super::sweeps::<f32, super::Portable>(sn, &v32, &mut x, &mut tmp),
+                (false, true) => super::sweeps::<f64, super::Portable>(sn, &val, &mut x, &mut tmp),
             }
             inv.iter().map(|&i| x[i as usize]).collect()
         };
         let scale = want.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let err = |y: &[f64]| y.iter().zip(&want).fold(0.0f64, |m, (p, q)| m.max((p - q).abs())) / scale;
-        let (e64, e32) = (err(&run(false)), err(&run(true)));
-        assert!(e64 < 1e-13, "double precision sweeps {e64:e} from faer's solve");
-        // single-precision values: the error of a well-conditioned system's
-        // solve is of eps32, not of the double-precision round-off
-        assert!(e32 < 1e-5 && e32 > 1e-10, "single precision {e32:e}");
+        for portable in [false, true] {
+            let (e64, e32) = (err(&run(false, portable)), err(&run(true, portable)));
+            assert!(e64 < 1e-13, "double precision sweeps {e64:e} from faer's solve (portable {portable})");
+            // single-precision values: the error of a well-conditioned system's
+            // solve is of eps32, not of the double-precision round-off
+            assert!(e32 < 1e-5 && e32 > 1e-10, "single precision {e32:e} (portable {portable})");
+        }
     }
 }

@@ -244,16 +244,22 @@ impl Cholesky {
         let _t = crate::profile::Timer::start(crate::profile::Phase::Solve);
         let sym = self.symbolic.as_ref().expect("symbolic");
         let n = b.len();
-        if self.single {
-            let (SymbolicCholeskyRaw::Supernodal(sn), Some(perm)) = (sym.raw(), sym.perm()) else { unreachable!("demoted: a permuted supernodal factor") };
+        // a supernodal L L^T (single or double precision): the sweeps of
+        // crate::mixed_solve, about 1.3x faer's own solve on this factor
+        if let (SymbolicCholeskyRaw::Supernodal(sn), Some(perm), false) = (sym.raw(), sym.perm(), self.ldlt) {
             let (fwd, inv) = perm.arrays();
-            let values: &[f32] = &bytemuck::cast_slice::<f64, f32>(&self.factor)[..self.factor.len()];
             self.permuted.clear();
             self.permuted.extend(fwd.iter().map(|&f| b[f as usize]));
-            crate::mixed_solve::solve_permuted(sn, values, &mut self.permuted, &mut self.gathered);
+            if self.single {
+                let values: &[f32] = &bytemuck::cast_slice::<f64, f32>(&self.factor)[..self.factor.len()];
+                crate::mixed_solve::solve_permuted(sn, values, &mut self.permuted, &mut self.gathered);
+            } else {
+                crate::mixed_solve::solve_permuted(sn, &self.factor, &mut self.permuted, &mut self.gathered);
+            }
             b.iter_mut().zip(inv).for_each(|(v, &i)| *v = self.permuted[i as usize]);
             return;
         }
+        assert!(!self.single, "demoted: a permuted supernodal factor");
         let stack = MemStack::new(self.work.as_mut().expect("work"));
         let rhs = faer::MatMut::from_column_major_slice_mut(b, n, 1);
         if self.ldlt {
