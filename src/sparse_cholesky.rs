@@ -269,10 +269,34 @@ impl Cholesky {
         }
     }
 
+    /// Rewrites a definite supernodal `L D L^T` (no negative pivot) as the
+    /// `L L^T` factor `L sqrt(D)` of the same matrix, in place (column `j`
+    /// scaled by `sqrt(d_j)`, which becomes its diagonal), so that its
+    /// solves run the sweeps of [`crate::mixed_solve`] (faer's `L D L^T`
+    /// solve is about 1.3x slower at R = 100). True when the factor is
+    /// (now) an `L L^T`; `negative_pivots` is then None, as for any `L L^T`.
+    pub fn definite_to_llt(&mut self) -> bool {
+        if !self.ok || self.negative > 0 || self.single {
+            return false;
+        }
+        if !self.ldlt {
+            return true;
+        }
+        let Some(sym) = self.symbolic.as_ref() else { return false };
+        let SymbolicCholeskyRaw::Supernodal(sn) = sym.raw() else { return false };
+        for (col, j, nr) in supernode_columns(sn) {
+            let root = self.factor[col + j].sqrt();
+            self.factor[col + j] = root;
+            self.factor[col + j + 1..col + nr].iter_mut().for_each(|v| *v *= root);
+        }
+        self.ldlt = false;
+        true
+    }
+
     /// Stores the values of a successful supernodal `L L^T` factor (or of a
-    /// definite `L D L^T`, as `L sqrt(D)`) in single precision, in place
-    /// (the first half of the same buffer: no memory is added), so that its
-    /// solves read half the bytes
+    /// definite `L D L^T`, as `L sqrt(D)`: [`Cholesky::definite_to_llt`]) in
+    /// single precision, in place (the first half of the same buffer: no
+    /// memory is added), so that its solves read half the bytes
     /// ([`crate::mixed_solve`]); the next factorization stores them in double
     /// precision again. For a factor that preconditions CG only: its solves
     /// are those of a matrix within about 1e-7 (relative) of the factored
@@ -283,26 +307,16 @@ impl Cholesky {
             return self.single;
         }
         let Some(sym) = self.symbolic.as_ref() else { return false };
-        let (SymbolicCholeskyRaw::Supernodal(sn), true) = (sym.raw(), sym.perm().is_some()) else { return false };
+        let (SymbolicCholeskyRaw::Supernodal(_), true) = (sym.raw(), sym.perm().is_some()) else { return false };
+        if !self.definite_to_llt() {
+            return false;
+        }
         // value i (bytes 8i..8i+8) becomes bytes 4i..4i+4: written only over
-        // values already read; a definite L D L^T becomes the L L^T
-        // `L sqrt(D)` on the way (column j scaled by sqrt(d_j), read before
-        // its column is written)
+        // values already read
         let words: &mut [u32] = bytemuck::cast_slice_mut(&mut self.factor[..]);
-        let read = |w: &[u32], i: usize| f64::from_ne_bytes(bytemuck::cast([w[2 * i], w[2 * i + 1]]));
-        if self.ldlt {
-            for (col, j, nr) in supernode_columns(sn) {
-                let root = read(words, col + j).sqrt();
-                for i in 0..nr {
-                    let v = if i == j { root } else { read(words, col + i) * root };
-                    words[col + i] = (v as f32).to_bits();
-                }
-            }
-            self.ldlt = false;
-        } else {
-            for i in 0..words.len() / 2 {
-                words[i] = (read(words, i) as f32).to_bits();
-            }
+        for i in 0..words.len() / 2 {
+            let v = f64::from_ne_bytes(bytemuck::cast([words[2 * i], words[2 * i + 1]]));
+            words[i] = (v as f32).to_bits();
         }
         self.single = true;
         self.tag = None;
@@ -516,6 +530,11 @@ mod tests {
         let scale = want.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let off = |y: &[f64]| y.iter().zip(&want).fold(0.0f64, |m, (a, b)| m.max((a - b).abs())) / scale;
         assert!(off(&solved(&mut ldlt)) < 1e-12, "L D L^T against L L^T: {:e}", off(&solved(&mut ldlt)));
+        // rewritten as L sqrt(D) in double precision: an L L^T solving as the other does
+        let mut as_llt = Cholesky::default();
+        assert!(as_llt.factor_ldlt(&mut h, 0.0, &x) && as_llt.definite_to_llt());
+        assert_eq!((as_llt.factored_shift(), as_llt.negative_pivots()), (Some(0.0), None));
+        assert!(off(&solved(&mut as_llt)) < 1e-12, "L sqrt(D) against L L^T: {:e}", off(&solved(&mut as_llt)));
         // demoted: L sqrt(D) in single precision, as close as the L L^T's own demotion
         assert!(llt.demote() && ldlt.demote());
         let (a, d) = (off(&solved(&mut llt)), off(&solved(&mut ldlt)));
@@ -526,6 +545,7 @@ mod tests {
         assert!(negative > 0);
         let mut c = Cholesky::default();
         assert!(c.factor_ldlt(&mut g, 0.0, &x));
-        assert_eq!((c.factored_shift(), c.is_indefinite(), c.demote()), (None, true, false));
+        assert_eq!((c.factored_shift(), c.is_indefinite(), c.demote(), c.definite_to_llt()), (None, true, false, false));
+        assert_eq!(c.negative_pivots(), Some(negative));
     }
 }

@@ -237,6 +237,8 @@ pub fn analyze_reusing(p: &Problem, x: &[f64], all: bool, chol: Cholesky) -> Res
         // the Hessian is not needed past its factor: free it before the
         // Lanczos basis (up to 60 vectors of n values) is built
         drop(h);
+        // its solves (Lanczos, then the tangent and Newton's first step) as an L L^T's
+        chol.definite_to_llt();
         return Ok(definite(p, x, n, steps, chol, 0.0, all, lambda_rotation, &r, &proj_free, &proj_rot));
     }
     if factored && solves_accurately(&h, &mut chol) {
