@@ -84,3 +84,26 @@ fn self_avoidance_off_is_off_in_lammps_too() {
     assert!(!model.has(TermKind::SelfAvoid));
     compare("noself", &sc);
 }
+
+#[test]
+fn bench_eval_alternates_rounds_with_lammps_and_reports_their_medians() {
+    require_lmp();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_dcone"))
+        .args(["--threads", "1", "bench", "eval", "problems/sixfold_r20.toml", "--lammps", "--rounds", "3", "--repeat", "3", "--json"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let rounds: Vec<[f64; 2]> = serde_json::from_value(r["lammps_rounds"].clone()).unwrap();
+    assert_eq!(rounds.len(), 3);
+    assert!(rounds.iter().flatten().all(|&t| t > 0.0 && t.is_finite()), "{rounds:?}");
+    let median = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[1]
+    };
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs();
+    assert!(close(r["lammps_ms"].as_f64().unwrap(), median(rounds.iter().map(|x| x[1]).collect())));
+    assert!(close(r["speedup_vs_lammps"].as_f64().unwrap(), median(rounds.iter().map(|x| x[1] / x[0]).collect())));
+    let fastest = |k: usize| rounds.iter().map(|x| x[k]).fold(f64::INFINITY, f64::min);
+    assert!(close(r["speedup_fastest"].as_f64().unwrap(), fastest(1) / fastest(0)));
+}

@@ -38,8 +38,16 @@ pub struct BenchEvalReport {
     pub factor_nnz: usize,
     /// LAMMPS time per force evaluation (`run N` / N), when `--lammps`.
     pub lammps_ms: Option<f64>,
-    /// lammps_ms / energy_gradient_ms.
+    /// lammps_ms / energy_gradient_ms; with `--rounds`, the median of the
+    /// rounds' ratios.
     pub speedup_vs_lammps: Option<f64>,
+    /// With `--lammps`, each round's `[energy_gradient_ms, lammps_ms]`,
+    /// timed one right after the other.
+    pub lammps_rounds: Vec<[f64; 2]>,
+    /// LAMMPS' fastest round over dcone's fastest (contention on a shared
+    /// machine only slows a kernel down, so the fastest round is the nearest
+    /// to each code's own speed).
+    pub speedup_fastest: Option<f64>,
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -116,17 +124,28 @@ pub fn run_eval(a: BenchEvalArgs) -> anyhow::Result<()> {
         chol.solve(&mut b);
     });
     let (hessian_nnz, factor_nnz) = (h.val().len(), chol.factor_nnz());
-    let mut lammps_ms = None;
+    let mut rounds: Vec<[f64; 2]> = Vec::new();
     if a.lammps {
         let dir = std::env::temp_dir().join(format!("dcone-bench-{}", std::process::id()));
         export(&scene, &model, &x, &dir, "dcone bench")?;
         let steps = a.repeat.max(1);
         write_atomic(&dir.join("in.bench"), &lammps_script::bench_script(steps))?;
-        let log = run_lmp(&dir, "in.bench")?;
-        let secs = loop_time(&log).ok_or_else(|| anyhow::anyhow!("no `Loop time` in {}/log.lammps", dir.display()))?;
-        lammps_ms = Some(secs * 1e3 / steps as f64);
+        for _ in 0..a.rounds {
+            // dcone's energy and gradient, then LAMMPS' loop, back to back
+            let ours = time_ms(a.repeat, || {
+                std::hint::black_box(model.energy_gradient(&x, &mut g));
+            });
+            let log = run_lmp(&dir, "in.bench")?;
+            let secs = loop_time(&log).ok_or_else(|| anyhow::anyhow!("no `Loop time` in {}/log.lammps", dir.display()))?;
+            rounds.push([ours, secs * 1e3 / steps as f64]);
+        }
         let _ = std::fs::remove_dir_all(&dir);
     }
+    // one round: its times; more: the medians of each and of the ratios
+    let lammps_ms = (!rounds.is_empty()).then(|| median(rounds.iter().map(|r| r[1]).collect()));
+    let speedup_vs_lammps = (!rounds.is_empty()).then(|| median(rounds.iter().map(|r| r[1] / r[0]).collect()));
+    let fastest = |k: usize| rounds.iter().map(|r| r[k]).fold(f64::INFINITY, f64::min);
+    let speedup_fastest = (!rounds.is_empty()).then(|| fastest(1) / fastest(0));
     let r = BenchEvalReport {
         n_vertices: model.n_vertices(),
         threads: rayon::current_num_threads(),
@@ -144,7 +163,9 @@ pub fn run_eval(a: BenchEvalArgs) -> anyhow::Result<()> {
         hessian_nnz,
         factor_nnz,
         lammps_ms,
-        speedup_vs_lammps: lammps_ms.map(|l| l / energy_gradient_ms),
+        speedup_vs_lammps,
+        lammps_rounds: rounds,
+        speedup_fastest,
     };
     if a.json {
         println!("{}", serde_json::to_string(&r)?);
@@ -159,8 +180,16 @@ pub fn run_eval(a: BenchEvalArgs) -> anyhow::Result<()> {
             "Hessian blocks {:.3} ms, assembly (blocks included) {:.3} ms ({} nonzeros), numeric Cholesky {:.3} ms ({} nonzeros in the factor), solve {:.3} ms",
             r.hessian_blocks_ms, r.assembly_ms, r.hessian_nnz, r.factorization_ms, r.factor_nnz, r.solve_ms
         );
+        if r.lammps_rounds.len() > 1 {
+            let each: Vec<String> = r.lammps_rounds.iter().map(|[d, l]| format!("{d:.2}/{l:.2} ms {:.2}x", l / d)).collect();
+            println!("rounds (dcone energy+gradient / LAMMPS force evaluation): {}", each.join(", "));
+        }
         if let (Some(l), Some(s)) = (r.lammps_ms, r.speedup_vs_lammps) {
-            println!("LAMMPS force evaluation {l:.3} ms per step: {}", speed_words(s));
+            let of = if r.lammps_rounds.len() > 1 { format!(" (medians of {} rounds)", r.lammps_rounds.len()) } else { String::new() };
+            println!("LAMMPS force evaluation {l:.3} ms per step: {}{of}", speed_words(s));
+            if let (true, Some(f)) = (r.lammps_rounds.len() > 1, r.speedup_fastest) {
+                println!("fastest rounds: {}", speed_words(f));
+            }
         }
     }
     Ok(())

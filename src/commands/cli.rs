@@ -293,6 +293,12 @@ pub struct BenchEvalArgs {
     /// with no integrator) in the same run.
     #[arg(long)]
     pub lammps: bool,
+    /// With `--lammps`: alternate dcone's energy and gradient and LAMMPS'
+    /// `run N` this many times, and report the median of the rounds' ratios
+    /// (on a shared machine whose speed drifts within seconds, one timing of
+    /// each, seconds apart, moved the ratio between 0.8x and 3x).
+    #[arg(long, default_value_t = 1, value_parser = at_least_one)]
+    pub rounds: usize,
 }
 
 #[derive(Args, Debug)]
