@@ -62,6 +62,10 @@ pub struct Made {
     pub shift: f64,
     pub ldlt: bool,
     pub matrix: u64,
+    /// A definite `L D L^T` rewritten as `L sqrt(D)` ([`Cholesky::definite_to_llt`]),
+    /// which the rebuilt factor is too (its solves then round as the original's).
+    #[serde(default)]
+    pub as_llt: bool,
 }
 
 /// A sparse matrix's pattern: its size and a fingerprint of its columns and rows.
@@ -191,7 +195,7 @@ impl Cholesky {
         if self.ok {
             self.shift = shift;
             // (the fingerprint of the matrix as factorized, its shift restored)
-            self.made = Some(Made { x: x.to_vec(), shift, ldlt, matrix: matrix_fingerprint(pattern.2, h) });
+            self.made = Some(Made { x: x.to_vec(), shift, ldlt, matrix: matrix_fingerprint(pattern.2, h), as_llt: false });
         } else {
             self.made = None;
         }
@@ -211,7 +215,10 @@ impl Cholesky {
             return None;
         }
         let mut c = Cholesky::with_order(order);
-        c.factor_as(h, made.shift, &made.x, made.ldlt).then_some(c)
+        if !c.factor_as(h, made.shift, &made.x, made.ldlt) || (made.as_llt && !c.definite_to_llt()) {
+            return None;
+        }
+        Some(c)
     }
 
     /// The shift of the last factorization when it succeeded and `H +
@@ -290,6 +297,9 @@ impl Cholesky {
             self.factor[col + j + 1..col + nr].iter_mut().for_each(|v| *v *= root);
         }
         self.ldlt = false;
+        if let Some(m) = self.made.as_mut() {
+            m.as_llt = true;
+        }
         true
     }
 
@@ -535,6 +545,11 @@ mod tests {
         assert!(as_llt.factor_ldlt(&mut h, 0.0, &x) && as_llt.definite_to_llt());
         assert_eq!((as_llt.factored_shift(), as_llt.negative_pivots()), (Some(0.0), None));
         assert!(off(&solved(&mut as_llt)) < 1e-12, "L sqrt(D) against L L^T: {:e}", off(&solved(&mut as_llt)));
+        // a resumed run's rebuild of it is rewritten too: the same solve to the last bit
+        let made = as_llt.made().cloned().unwrap();
+        assert!(made.as_llt);
+        let mut rebuilt = Cholesky::rebuild(&made, &mut h, as_llt.vertex_order().to_vec()).unwrap();
+        assert_eq!(solved(&mut rebuilt), solved(&mut as_llt));
         // demoted: L sqrt(D) in single precision, as close as the L L^T's own demotion
         assert!(llt.demote() && ldlt.demote());
         let (a, d) = (off(&solved(&mut llt)), off(&solved(&mut ldlt)));
