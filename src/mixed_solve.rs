@@ -241,8 +241,11 @@ unsafe fn dot_cols_avx2<T: Stored, const W: usize>(a: [&[T]; W], b: &[f64]) -> [
 }
 
 /// Asks for the first lines of the next supernode's values ahead of its
-/// sweep (the backward sweep walks the blocks from the end of the factor
-/// to its start, which the processor's prefetcher does not follow).
+/// sweep. The backward sweep walks the blocks from the end of the factor to
+/// its start, which the processor's prefetcher does not follow; in the
+/// forward sweep, where it does, a narrow supernode's block ends before the
+/// prefetcher has caught up. Measured at R = 100 (faer's solve over the
+/// single-precision sweeps): 1.69x without, 1.77x backward only, 1.94x both.
 #[inline(always)]
 fn prefetch<T>(block: &[T]) {
     #[cfg(target_arch = "x86_64")]
