@@ -1,5 +1,6 @@
 //! Solves with a supernodal Cholesky factor `L L^T` whose values are stored
-//! in single precision, in double-precision arithmetic.
+//! in single or double precision, in double-precision arithmetic (every
+//! solve of a permuted supernodal `L L^T`, [`crate::sparse_cholesky::Cholesky::solve`]).
 //!
 //! A solve with the factor is a pass over its values and back (two reads of
 //! 210 MB at R = 100): it runs at the memory's bandwidth, not the cores'.
@@ -142,8 +143,9 @@ impl<T: Stored> Kernels<T> for Portable {
     }
 }
 
-/// The kernels in AVX2 and FMA instructions, four rows to a register:
-/// constructed only where the processor has them ([`solve_permuted`]).
+/// The kernels in AVX2 and FMA instructions, four rows to a register. Its
+/// safe methods call `target_feature` code: use it only through
+/// `sweeps_avx2`, which [`solve_permuted`] calls after detecting both features.
 #[cfg(target_arch = "x86_64")]
 struct Avx2;
 

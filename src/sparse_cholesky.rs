@@ -64,7 +64,9 @@ pub struct Made {
     pub matrix: u64,
     /// A definite `L D L^T` rewritten as `L sqrt(D)` ([`Cholesky::definite_to_llt`]),
     /// which the rebuilt factor is too (its solves then round as the original's).
-    #[serde(default)]
+    /// (The journal stores `Made` with postcard, which has no field defaults:
+    /// the field came with the runner's `JOURNAL_FORMAT` 3, whose keys older
+    /// entries do not match.)
     pub as_llt: bool,
 }
 
@@ -281,7 +283,9 @@ impl Cholesky {
     /// scaled by `sqrt(d_j)`, which becomes its diagonal), so that its
     /// solves run the sweeps of [`crate::mixed_solve`] (faer's `L D L^T`
     /// solve is about 1.3x slower at R = 100). True when the factor is
-    /// (now) an `L L^T`; `negative_pivots` is then None, as for any `L L^T`.
+    /// (now) a double-precision `L L^T` (false for a demoted one, whose
+    /// values are single precision, and for a simplicial `L D L^T`, left
+    /// as it is); `negative_pivots` is then None, as for any `L L^T`.
     pub fn definite_to_llt(&mut self) -> bool {
         if !self.ok || self.negative > 0 || self.single {
             return false;

@@ -38,8 +38,10 @@ pub struct BenchEvalReport {
     pub factor_nnz: usize,
     /// LAMMPS time per force evaluation (`run N` / N), when `--lammps`.
     pub lammps_ms: Option<f64>,
-    /// lammps_ms / energy_gradient_ms; with `--rounds`, the median of the
-    /// rounds' ratios.
+    /// LAMMPS' time over dcone's energy+gradient timed right before it (a
+    /// round's own timing, not `energy_gradient_ms`); with `--rounds`, the
+    /// median of the rounds' ratios (the upper of the two middle ones for
+    /// an even count, as for every median here).
     pub speedup_vs_lammps: Option<f64>,
     /// With `--lammps`, each round's `[energy_gradient_ms, lammps_ms]`,
     /// timed one right after the other.

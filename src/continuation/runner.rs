@@ -92,8 +92,9 @@ pub struct Runner<'o> {
 /// (`tests/run_cli.rs`).
 pub const EXIT_IN_BRACKET: &str = "DCONE_EXIT_IN_BRACKET";
 
-/// The journal entries' format, part of their keys.
-const JOURNAL_FORMAT: u64 = 2;
+/// The journal entries' format, part of their keys (3: a held factor's
+/// `Made` records `as_llt`, and the solves run dcone's sweeps).
+const JOURNAL_FORMAT: u64 = 3;
 
 /// The check's factor at `x` for `target`, rebuilt in the vertex order
 /// `order` (a resumed run's, identical to the one the interrupted run held).
