@@ -270,50 +270,50 @@ fn panel<T, const W: usize>(block: &[T], nr: usize, j: usize, from: usize) -> [&
     std::array::from_fn(|k| &block[(j + k) * nr + from..(j + k + 1) * nr])
 }
 
-/// `y -= sum over columns j in j0..j1 of col(j)[from..] x_j` (`x_j = t[j - j0]`),
+/// `y -= sum over the block's columns j < t.len() of col(j)[from..] t_j`,
 /// in panels of `BLOCK`, 4, 2 and 1 columns.
 #[inline(always)]
-fn axpy_range<T: Stored, K: Kernels<T>>(y: &mut [f64], block: &[T], nr: usize, from: usize, j0: usize, t: &[f64]) {
+fn axpy_range<T: Stored, K: Kernels<T>>(y: &mut [f64], block: &[T], nr: usize, from: usize, t: &[f64]) {
     let mut j = 0;
     while j + BLOCK <= t.len() {
-        K::axpy_cols::<BLOCK>(y, panel(block, nr, j0 + j, from), std::array::from_fn(|k| t[j + k]));
+        K::axpy_cols::<BLOCK>(y, panel(block, nr, j, from), std::array::from_fn(|k| t[j + k]));
         j += BLOCK;
     }
     if j + 4 <= t.len() {
-        K::axpy_cols::<4>(y, panel(block, nr, j0 + j, from), std::array::from_fn(|k| t[j + k]));
+        K::axpy_cols::<4>(y, panel(block, nr, j, from), std::array::from_fn(|k| t[j + k]));
         j += 4;
     }
     if j + 2 <= t.len() {
-        K::axpy_cols::<2>(y, panel(block, nr, j0 + j, from), std::array::from_fn(|k| t[j + k]));
+        K::axpy_cols::<2>(y, panel(block, nr, j, from), std::array::from_fn(|k| t[j + k]));
         j += 2;
     }
     if j < t.len() {
-        K::axpy_cols::<1>(y, panel(block, nr, j0 + j, from), [t[j]]);
+        K::axpy_cols::<1>(y, panel(block, nr, j, from), [t[j]]);
     }
 }
 
-/// `out[j - j0] += col(j)[from..] . b` for columns `j` in `j0..j0 + out.len()`,
+/// `out[j] += col(j)[from..] . b` for the block's columns `j < out.len()`,
 /// in panels of `BLOCK`, 4, 2 and 1 columns.
 #[inline(always)]
-fn dot_range<T: Stored, K: Kernels<T>>(out: &mut [f64], block: &[T], nr: usize, from: usize, j0: usize, b: &[f64]) {
+fn dot_range<T: Stored, K: Kernels<T>>(out: &mut [f64], block: &[T], nr: usize, from: usize, b: &[f64]) {
     fn add<const W: usize>(out: &mut [f64], d: [f64; W]) {
         out.iter_mut().zip(d).for_each(|(o, v)| *o += v);
     }
     let mut j = 0;
     while j + BLOCK <= out.len() {
-        add(&mut out[j..], K::dot_cols::<BLOCK>(panel(block, nr, j0 + j, from), b));
+        add(&mut out[j..], K::dot_cols::<BLOCK>(panel(block, nr, j, from), b));
         j += BLOCK;
     }
     if j + 4 <= out.len() {
-        add(&mut out[j..], K::dot_cols::<4>(panel(block, nr, j0 + j, from), b));
+        add(&mut out[j..], K::dot_cols::<4>(panel(block, nr, j, from), b));
         j += 4;
     }
     if j + 2 <= out.len() {
-        add(&mut out[j..], K::dot_cols::<2>(panel(block, nr, j0 + j, from), b));
+        add(&mut out[j..], K::dot_cols::<2>(panel(block, nr, j, from), b));
         j += 2;
     }
     if j < out.len() {
-        add(&mut out[j..], K::dot_cols::<1>(panel(block, nr, j0 + j, from), b));
+        add(&mut out[j..], K::dot_cols::<1>(panel(block, nr, j, from), b));
     }
 }
 
@@ -357,7 +357,7 @@ fn sweeps<T: Stored, K: Kernels<T>>(sym: &SymbolicSupernodalCholesky<u32>, val: 
         // below it: gathered, scattered once
         tmp.clear();
         tmp.resize(np, 0.0);
-        axpy_range::<T, K>(tmp, block, nr, nc, 0, &x[s0..s0 + nc]);
+        axpy_range::<T, K>(tmp, block, nr, nc, &x[s0..s0 + nc]);
         for (k, &r) in pattern.iter().enumerate() {
             x[r as usize] += tmp[k];
         }
@@ -377,7 +377,7 @@ fn sweeps<T: Stored, K: Kernels<T>>(sym: &SymbolicSupernodalCholesky<u32>, val: 
         // every column's product with the rows below the block first
         below.clear();
         below.resize(nc, 0.0);
-        dot_range::<T, K>(&mut below, block, nr, nc, 0, tmp);
+        dot_range::<T, K>(&mut below, block, nr, nc, tmp);
         // the diagonal block, the forward's panels in reverse: a panel's
         // products with the rows after it, then its triangle
         for lo in (0..nc).step_by(BLOCK).rev() {
