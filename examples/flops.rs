@@ -50,12 +50,12 @@ fn main() -> anyhow::Result<()> {
     // the smallest shift of ten times the last that factorizes (0 first)
     let scale = dcone::minimize::newton::diagonal_scale(&h);
     let shift = std::iter::once(0.0)
-        .chain((0..12).map(|k| 1e-12 * scale * 10f64.powi(k)))
+        .chain((0..24).map(|k| 1e-12 * scale * 10f64.powi(k)))
         .find(|&s| chol.factor(&mut h, s, &x))
         .ok_or_else(|| anyhow::anyhow!("no shift made the Hessian factorizable"))?;
     let t = Instant::now();
     anyhow::ensure!(chol.factor(&mut h, shift, &x), "the factorization failed");
     let secs = t.elapsed().as_secs_f64();
-    println!("numeric factorization {secs:.2} s: {:.1} GFlop/s on one thread", flops / secs / 1e9);
+    println!("numeric factorization {secs:.2} s: {:.1} GFlop/s on one thread (shift {shift:.3e}, {:.1e} of the mean diagonal)", flops / secs / 1e9, shift / scale);
     Ok(())
 }

@@ -151,3 +151,31 @@ fn minimize_json_keys_outputs_and_restart_from_a_snapshot() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success() && err.contains("--from n_vertices") && err.contains("1159"), "{err}");
 }
+
+/// `bench md --run`: a run's wall time against the MD pull over its z at
+/// each of the paper's speeds, from the engine's measured time per step.
+#[test]
+fn bench_md_sets_a_run_against_the_pull_at_the_papers_speeds() {
+    let (run, out) = (tmp("md-run"), tmp("md-out"));
+    std::fs::create_dir_all(&run).unwrap();
+    std::fs::write(run.join("run.json"), r#"{"seconds_total": 10.0, "last_z": 1.5}"#).unwrap();
+    let o = dcone(&["--threads", "1", "bench", "md", "problems/md_quickstart.toml", "--steps", "20", "--no-lammps", "--run", run.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let per_step: f64 = std::fs::read_to_string(out.join("md_bench.csv")).unwrap().lines().nth(1).unwrap().split(',').nth(3).unwrap().parse().unwrap();
+    let table = std::fs::read_to_string(out.join("md_vs_run.csv")).unwrap();
+    let rows: Vec<Vec<String>> = table.lines().skip(1).map(|l| l.split(',').map(String::from).collect()).collect();
+    // the native engine only (no LAMMPS), at V = 0.002, 0.005 and 0.01
+    assert_eq!(rows.iter().map(|r| (r[0].as_str(), r[1].as_str())).collect::<Vec<_>>(), [("native", "0.002"), ("native", "0.005"), ("native", "0.01")]);
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-5 * b.abs();
+    for r in &rows {
+        let f: Vec<f64> = r[1..].iter().map(|c| c.parse().unwrap()).collect();
+        let (speed, steps, t, md, run_s, z, cheaper) = (f[0], f[1], f[2], f[3], f[4], f[5], f[6]);
+        // the scene's dt = 5e-4: z / (V dt) steps, each at the measured time
+        assert!(close(steps, 1.5 / (speed * 5e-4)) && close(t, per_step) && close(md, steps * t), "{r:?}");
+        assert!(run_s == 10.0 && z == 1.5 && close(cheaper, md / 10.0), "{r:?}");
+    }
+    // a run.json without a z gives an error that names it
+    std::fs::write(run.join("run.json"), r#"{"seconds_total": 10.0, "last_z": 0.0}"#).unwrap();
+    let o = dcone(&["--threads", "1", "bench", "md", "problems/md_quickstart.toml", "--steps", "20", "--no-lammps", "--run", run.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("last_z 0"), "{}", String::from_utf8_lossy(&o.stderr));
+}

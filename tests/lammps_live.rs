@@ -106,4 +106,8 @@ fn bench_eval_alternates_rounds_with_lammps_and_reports_their_medians() {
     assert!(close(r["speedup_vs_lammps"].as_f64().unwrap(), median(rounds.iter().map(|x| x[1] / x[0]).collect())));
     let fastest = |k: usize| rounds.iter().map(|x| x[k]).fold(f64::INFINITY, f64::min);
     assert!(close(r["speedup_fastest"].as_f64().unwrap(), fastest(1) / fastest(0)));
+    // each term's product timed alone, for the same terms as their energy+gradient
+    let (eg, hvp) = (r["terms_ms"].as_object().unwrap(), r["hvp_terms_ms"].as_object().unwrap());
+    assert_eq!(eg.keys().collect::<Vec<_>>(), hvp.keys().collect::<Vec<_>>());
+    assert!(hvp.contains_key("bend") && hvp.values().all(|t| t.as_f64().is_some_and(|t| t > 0.0 && t.is_finite())), "{hvp:?}");
 }

@@ -26,6 +26,9 @@ pub struct BenchEvalReport {
     pub n_contacts: usize,
     /// Energy+gradient time of each term alone (ms, medians).
     pub terms_ms: std::collections::BTreeMap<&'static str, f64>,
+    /// The Hessian-vector product of each term alone, repeated at one state
+    /// as `hvp_ms` (ms, medians; their sum leaves out the zeroing of the product).
+    pub hvp_terms_ms: std::collections::BTreeMap<&'static str, f64>,
     /// The second-order kernels at this configuration (ms, medians): the
     /// terms' 3x3 Hessian blocks alone, the assembled sparse Hessian (blocks
     /// included), its numeric Cholesky (the symbolic analysis kept), one solve.
@@ -100,6 +103,10 @@ pub fn run_eval(a: BenchEvalArgs) -> anyhow::Result<()> {
             std::hint::black_box(t.energy_gradient(&x, &mut g));
         }));
     }
+    let mut hvp_terms_ms = std::collections::BTreeMap::new();
+    for t in &model.terms {
+        hvp_terms_ms.insert(t.kind().key(), time_ms(a.repeat, || t.hvp(&x, &v, &mut out)));
+    }
     // the second-order kernels (force control, tip on the axis)
     let p = crate::minimize::Problem::new(&model, crate::minimize::TipMode::Axis);
     let mut blocks = Vec::new();
@@ -158,6 +165,7 @@ pub fn run_eval(a: BenchEvalArgs) -> anyhow::Result<()> {
         energy_ms,
         n_contacts,
         terms_ms,
+        hvp_terms_ms,
         hessian_blocks_ms,
         assembly_ms,
         factorization_ms,
@@ -178,6 +186,8 @@ pub fn run_eval(a: BenchEvalArgs) -> anyhow::Result<()> {
         );
         let parts: Vec<String> = r.terms_ms.iter().map(|(k, v)| format!("{k} {v:.3} ms")).collect();
         println!("energy+gradient per term: {}", parts.join(", "));
+        let parts: Vec<String> = r.hvp_terms_ms.iter().map(|(k, v)| format!("{k} {v:.3} ms")).collect();
+        println!("hvp per term: {}", parts.join(", "));
         println!(
             "Hessian blocks {:.3} ms, assembly (blocks included) {:.3} ms ({} nonzeros), numeric Cholesky {:.3} ms ({} nonzeros in the factor), solve {:.3} ms",
             r.hessian_blocks_ms, r.assembly_ms, r.hessian_nnz, r.factorization_ms, r.factor_nnz, r.solve_ms

@@ -2,8 +2,9 @@
 //! LAMMPS (`fix move` + `fix nve` + `fix langevin`, the same in.md that
 //! `--engine lammps` runs) on the same scene, one core each, in the same
 //! run; and, given a `dcone run` directory, its wall time against the MD
-//! pull at V = 0.002 over the same z range (the MD time extrapolated from
-//! the measured time per step).
+//! pull over the same z range at each of the paper's three speeds (the MD
+//! time extrapolated from each engine's measured time per step:
+//! `md_vs_run.csv`).
 use super::cli::BenchMdArgs;
 use super::md::write_lammps_pull;
 use crate::dynamics::pull::Pull;
@@ -13,11 +14,15 @@ use anyhow::Context;
 use std::path::PathBuf;
 use std::time::Instant;
 
+/// The tip speeds of the paper's displacement-controlled MD (sigma / tau).
+pub const PAPER_SPEEDS: [f64; 3] = [0.002, 0.005, 0.01];
+
 pub fn run(a: BenchMdArgs) -> anyhow::Result<()> {
     let scenes = if a.scenes.is_empty() { vec![PathBuf::from("problems/bench/md_r50.toml")] } else { a.scenes.clone() };
     std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
     let mut csv = String::from("scene,vertices,steps,native_s_per_step,lammps_s_per_step,native_speedup\n");
-    let mut per_step = f64::NAN;
+    // the last scene's time per step of each engine (NaN: not measured)
+    let mut per_step = [f64::NAN; 2];
     for path in &scenes {
         let scene = super::md::pull_scene(Scene::from_file(path)?);
         let model = build_model(&scene);
@@ -34,7 +39,6 @@ pub fn run(a: BenchMdArgs) -> anyhow::Result<()> {
             pull.step(&mut s, &mut f);
         }
         let native = t0.elapsed().as_secs_f64() / a.steps as f64;
-        per_step = native;
         let lammps = if a.no_lammps || !lammps_run::lmp_available() {
             f64::NAN
         } else {
@@ -46,6 +50,7 @@ pub fn run(a: BenchMdArgs) -> anyhow::Result<()> {
             let log = lammps_run::run_lmp(&dir, "in.md")?;
             lammps_run::loop_time(&log).map_or(f64::NAN, |t| t / a.steps as f64)
         };
+        per_step = [native, lammps];
         let ratio = lammps / native;
         println!(
             "{}: {} vertices, {} steps: native {:.3e} s/step, LAMMPS {:.3e} s/step: {}",
@@ -62,20 +67,28 @@ pub fn run(a: BenchMdArgs) -> anyhow::Result<()> {
         let text = std::fs::read_to_string(dir.join("run.json")).map_err(|e| crate::Error::io(dir.join("run.json"), e))?;
         let v: serde_json::Value = serde_json::from_str(&text)?;
         let (seconds, z) = (v["seconds_total"].as_f64().unwrap_or(f64::NAN), v["last_z"].as_f64().unwrap_or(f64::NAN));
+        anyhow::ensure!(seconds > 0.0 && z > 0.0, "{}: run.json has seconds_total {seconds} and last_z {z}; a run that went down in z (last_z > 0) is needed", dir.display());
         let dt = Scene::from_file(&scenes[scenes.len() - 1])?.md.dt;
-        let md_steps = z / (0.002 * dt);
-        let md_seconds = md_steps * per_step;
-        println!(
-            "quasi-static run {}: {:.1} s to z = {:.3}; MD pull at V = 0.002 over the same z: {:.3e} steps x {:.3e} s = {:.1} s: the quasi-static curve is {:.1}x cheaper",
-            dir.display(),
-            seconds,
-            z,
-            md_steps,
-            per_step,
-            md_seconds,
-            md_seconds / seconds
-        );
-        csv.push_str(&format!("# quasi-static {} s to z = {z}; MD at V = 0.002: {md_seconds} s (extrapolated); ratio {}\n", seconds, md_seconds / seconds));
+        let mut table = String::from("engine,speed,md_steps,md_s_per_step,md_seconds,run_seconds,run_z,cheaper\n");
+        for (engine, &t) in ["native", "lammps"].iter().zip(&per_step) {
+            if !t.is_finite() {
+                continue;
+            }
+            for speed in PAPER_SPEEDS {
+                let md_steps = z / (speed * dt);
+                let md_seconds = md_steps * t;
+                println!(
+                    "quasi-static run {}: {seconds:.1} s to z = {z:.3}; {engine} MD pull at V = {speed} over the same z: {md_steps:.3e} steps x {t:.3e} s = {md_seconds:.1} s: the quasi-static curve is {:.1}x cheaper",
+                    dir.display(),
+                    md_seconds / seconds
+                );
+                table.push_str(&format!("{engine},{speed},{md_steps:.6e},{t:.6e},{md_seconds:.6e},{seconds},{z},{:.6}\n", md_seconds / seconds));
+            }
+        }
+        let (md_seconds, speed) = (z / (0.002 * dt) * per_step[0], 0.002);
+        csv.push_str(&format!("# quasi-static {} s to z = {z}; MD at V = {speed}: {md_seconds} s (extrapolated); ratio {}\n", seconds, md_seconds / seconds));
+        write_atomic(&a.out.join("md_vs_run.csv"), &table)?;
+        println!("wrote {}/md_vs_run.csv", a.out.display());
     }
     write_atomic(&a.out.join("md_bench.csv"), &csv)?;
     println!("wrote {}/md_bench.csv", a.out.display());

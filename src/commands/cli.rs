@@ -271,7 +271,9 @@ pub struct BenchMdArgs {
     #[arg(long)]
     pub no_lammps: bool,
     /// A `dcone run` directory (displacement control) whose wall time is set
-    /// against the MD pull at V = 0.002 over the same z range.
+    /// against the MD pull over the same z range, with each engine's
+    /// measured time per step (of the last scene), at each of the paper's
+    /// speeds V = 0.002, 0.005 and 0.01 (`md_vs_run.csv`).
     #[arg(long)]
     pub run: Option<PathBuf>,
     /// Output directory for md_bench.csv.
