@@ -85,8 +85,9 @@ pub fn run(a: BenchMdArgs) -> anyhow::Result<()> {
                 table.push_str(&format!("{engine},{speed},{md_steps:.6e},{t:.6e},{md_seconds:.6e},{seconds},{z},{:.6}\n", md_seconds / seconds));
             }
         }
-        let (md_seconds, speed) = (z / (0.002 * dt) * per_step[0], 0.002);
-        csv.push_str(&format!("# quasi-static {} s to z = {z}; MD at V = {speed}: {md_seconds} s (extrapolated); ratio {}\n", seconds, md_seconds / seconds));
+        // the line md_bench.csv has always ended with: the native engine at the slowest speed
+        let (speed, md_seconds) = (PAPER_SPEEDS[0], z / (PAPER_SPEEDS[0] * dt) * per_step[0]);
+        csv.push_str(&format!("# quasi-static {seconds} s to z = {z}; MD at V = {speed}: {md_seconds} s (extrapolated); ratio {}\n", md_seconds / seconds));
         write_atomic(&a.out.join("md_vs_run.csv"), &table)?;
         println!("wrote {}/md_vs_run.csv", a.out.display());
     }
