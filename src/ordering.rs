@@ -103,6 +103,9 @@ pub fn vertex_order(pattern: SymbolicSparseColMatRef<'_, u32>, x: &[f64]) -> Vec
     metis_order(pattern).unwrap_or_else(|| vertex_order_with(pattern, x, LEAF))
 }
 
+/// Held while METIS runs ([`metis_order`]).
+static METIS: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 /// METIS' nested dissection of the vertex graph (`METIS_NodeND`, default
 /// options: its fixed seed makes the order a function of the pattern
 /// alone); None where METIS reports an error.
@@ -122,9 +125,15 @@ pub fn metis_order(pattern: SymbolicSparseColMatRef<'_, u32>) -> Option<Vec<u32>
     let mut n = metis_sys::idx_t::try_from(nv).ok()?;
     let (mut perm, mut iperm) = (vec![0 as metis_sys::idx_t; nv], vec![0 as metis_sys::idx_t; nv]);
     let mut options = [0 as metis_sys::idx_t; metis_sys::METIS_NOPTIONS as usize];
+    // one call at a time in the process: METIS draws from GKlib's random
+    // generator, whose state is a process-wide static (GKlib/random.c), and
+    // re-seeds it at each call; two calls at once (the test harness's
+    // threads, a library user's) raced on it and each got an order that
+    // depended on the other's draws
+    let _one_at_a_time = METIS.lock().unwrap_or_else(|e| e.into_inner());
     // SAFETY: the arrays have the lengths METIS_NodeND reads and writes (n + 1
     // offsets, their adjacency, n entries of each permutation, METIS_NOPTIONS
-    // options), and no vertex weights are passed.
+    // options), and no vertex weights are passed; no other METIS call runs.
     let status = unsafe {
         metis_sys::METIS_SetDefaultOptions(options.as_mut_ptr());
         metis_sys::METIS_NodeND(&mut n, xadj.as_mut_ptr(), adjncy.as_mut_ptr(), std::ptr::null_mut(), options.as_mut_ptr(), perm.as_mut_ptr(), iperm.as_mut_ptr())
@@ -231,5 +240,26 @@ mod tests {
         assert_eq!(vertex_order(h.symbolic(), &x), order, "the solver's order is METIS'");
         let (metis, geometric) = (factor_values(&h, &order), factor_values(&h, &vertex_order_with(h.symbolic(), &x, LEAF)));
         assert!((metis as f64) < 0.8 * geometric as f64, "METIS {metis} values in the factor against the geometric dissection's {geometric}");
+    }
+
+    #[test]
+    fn metis_gives_the_same_order_when_called_from_many_threads_at_once() {
+        // GKlib's random state is one per process: without the lock the
+        // threads' calls drew from each other's sequences
+        let (small, large) = (grid(12), grid(30));
+        let expected = [metis_order(small.symbolic()).unwrap(), metis_order(large.symbolic()).unwrap()];
+        std::thread::scope(|s| {
+            let calls: Vec<_> = (0..8)
+                .map(|k| {
+                    let h = if k % 2 == 0 { &small } else { &large };
+                    s.spawn(move || (0..6).map(|_| metis_order(h.symbolic()).unwrap()).collect::<Vec<_>>())
+                })
+                .collect();
+            for (k, c) in calls.into_iter().enumerate() {
+                for order in c.join().unwrap() {
+                    assert_eq!(order, expected[k % 2], "thread {k}: another order for the same pattern");
+                }
+            }
+        });
     }
 }
