@@ -174,6 +174,10 @@ fn bench_md_sets_a_run_against_the_pull_at_the_papers_speeds() {
         assert!(close(steps, 1.5 / (speed * 5e-4)) && close(t, per_step) && close(md, steps * t), "{r:?}");
         assert!(run_s == 10.0 && z == 1.5 && close(cheaper, md / 10.0), "{r:?}");
     }
+    // a run on another sheet than the one the MD was timed on
+    std::fs::write(run.join("run.json"), r#"{"seconds_total": 10.0, "last_z": 1.5, "vertices": 5}"#).unwrap();
+    let o = dcone(&["--threads", "1", "bench", "md", "problems/md_quickstart.toml", "--steps", "20", "--no-lammps", "--run", run.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("has 5 vertices"), "{}", String::from_utf8_lossy(&o.stderr));
     // a run.json without a z gives an error that names it
     std::fs::write(run.join("run.json"), r#"{"seconds_total": 10.0, "last_z": 0.0}"#).unwrap();
     let o = dcone(&["--threads", "1", "bench", "md", "problems/md_quickstart.toml", "--steps", "20", "--no-lammps", "--run", run.to_str().unwrap(), "--out", out.to_str().unwrap()]);

@@ -23,6 +23,7 @@ pub fn run(a: BenchMdArgs) -> anyhow::Result<()> {
     let mut csv = String::from("scene,vertices,steps,native_s_per_step,lammps_s_per_step,native_speedup\n");
     // the last scene's time per step of each engine (NaN: not measured)
     let mut per_step = [f64::NAN; 2];
+    let mut last_vertices = 0;
     for path in &scenes {
         let scene = super::md::pull_scene(Scene::from_file(path)?);
         let model = build_model(&scene);
@@ -51,6 +52,7 @@ pub fn run(a: BenchMdArgs) -> anyhow::Result<()> {
             lammps_run::loop_time(&log).map_or(f64::NAN, |t| t / a.steps as f64)
         };
         per_step = [native, lammps];
+        last_vertices = model.n_vertices();
         let ratio = lammps / native;
         println!(
             "{}: {} vertices, {} steps: native {:.3e} s/step, LAMMPS {:.3e} s/step: {}",
@@ -59,7 +61,7 @@ pub fn run(a: BenchMdArgs) -> anyhow::Result<()> {
             a.steps,
             native,
             lammps,
-            crate::commands::bench::speed_words(ratio)
+            if ratio.is_nan() { "LAMMPS not timed".to_string() } else { crate::commands::bench::speed_words(ratio) }
         );
         csv.push_str(&format!("{},{},{},{:.6e},{:.6e},{:.4}\n", path.display(), model.n_vertices(), a.steps, native, lammps, ratio));
     }
@@ -68,7 +70,15 @@ pub fn run(a: BenchMdArgs) -> anyhow::Result<()> {
         let v: serde_json::Value = serde_json::from_str(&text)?;
         let (seconds, z) = (v["seconds_total"].as_f64().unwrap_or(f64::NAN), v["last_z"].as_f64().unwrap_or(f64::NAN));
         anyhow::ensure!(seconds > 0.0 && z > 0.0, "{}: run.json has seconds_total {seconds} and last_z {z}; a run that went down in z (last_z > 0) is needed", dir.display());
-        let dt = Scene::from_file(&scenes[scenes.len() - 1])?.md.dt;
+        let last = &scenes[scenes.len() - 1];
+        if let Some(v) = v["vertices"].as_u64().filter(|&v| v as usize != last_vertices) {
+            anyhow::bail!(
+                "--run {}: the run's sheet has {v} vertices and the last scene {} has {last_vertices}: time the MD on the run's own sheet (for problems/bench/run_r100.toml, problems/bench/md_r100.toml)",
+                dir.display(),
+                last.display()
+            );
+        }
+        let dt = Scene::from_file(last)?.md.dt;
         let mut table = String::from("engine,speed,md_steps,md_s_per_step,md_seconds,run_seconds,run_z,cheaper\n");
         for (engine, &t) in ["native", "lammps"].iter().zip(&per_step) {
             if !t.is_finite() {
