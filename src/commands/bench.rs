@@ -97,14 +97,11 @@ pub fn run_eval(a: BenchEvalArgs) -> anyhow::Result<()> {
     });
     let n_contacts =
         model.term(crate::energy::TermKind::SelfAvoid).and_then(|t| t.pair_stats(&x)).map_or(0, |s| s.2);
-    let mut terms_ms = std::collections::BTreeMap::new();
+    let (mut terms_ms, mut hvp_terms_ms) = (std::collections::BTreeMap::new(), std::collections::BTreeMap::new());
     for t in &model.terms {
         terms_ms.insert(t.kind().key(), time_ms(a.repeat, || {
             std::hint::black_box(t.energy_gradient(&x, &mut g));
         }));
-    }
-    let mut hvp_terms_ms = std::collections::BTreeMap::new();
-    for t in &model.terms {
         hvp_terms_ms.insert(t.kind().key(), time_ms(a.repeat, || t.hvp(&x, &v, &mut out)));
     }
     // the second-order kernels (force control, tip on the axis)
@@ -184,10 +181,9 @@ pub fn run_eval(a: BenchEvalArgs) -> anyhow::Result<()> {
             "{} vertices, {} threads, {} contacts: energy+gradient {:.3} ms, hvp {:.3} ms ({:.3} ms at a new state), energy {:.3} ms (medians of {})",
             r.n_vertices, r.threads, r.n_contacts, r.energy_gradient_ms, r.hvp_ms, r.hvp_new_state_ms, r.energy_ms, r.repeat
         );
-        let parts: Vec<String> = r.terms_ms.iter().map(|(k, v)| format!("{k} {v:.3} ms")).collect();
-        println!("energy+gradient per term: {}", parts.join(", "));
-        let parts: Vec<String> = r.hvp_terms_ms.iter().map(|(k, v)| format!("{k} {v:.3} ms")).collect();
-        println!("hvp per term: {}", parts.join(", "));
+        let listed = |m: &std::collections::BTreeMap<&str, f64>| m.iter().map(|(k, v)| format!("{k} {v:.3} ms")).collect::<Vec<_>>().join(", ");
+        println!("energy+gradient per term: {}", listed(&r.terms_ms));
+        println!("hvp per term: {}", listed(&r.hvp_terms_ms));
         println!(
             "Hessian blocks {:.3} ms, assembly (blocks included) {:.3} ms ({} nonzeros), numeric Cholesky {:.3} ms ({} nonzeros in the factor), solve {:.3} ms",
             r.hessian_blocks_ms, r.assembly_ms, r.hessian_nnz, r.factorization_ms, r.factor_nnz, r.solve_ms
@@ -209,7 +205,9 @@ pub fn run_eval(a: BenchEvalArgs) -> anyhow::Result<()> {
 
 /// "dcone is 2.00x faster" or "dcone is 1.56x slower" for a time ratio `s` = LAMMPS / dcone.
 pub fn speed_words(s: f64) -> String {
-    if s >= 1.0 {
+    if s.is_nan() {
+        "LAMMPS not timed".into()
+    } else if s >= 1.0 {
         format!("dcone is {s:.2}x faster")
     } else {
         format!("dcone is {:.2}x slower", 1.0 / s)
@@ -222,5 +220,6 @@ mod tests {
     fn slower_is_not_called_faster() {
         assert_eq!(super::speed_words(2.0), "dcone is 2.00x faster");
         assert_eq!(super::speed_words(0.64), "dcone is 1.56x slower");
+        assert_eq!(super::speed_words(f64::NAN), "LAMMPS not timed");
     }
 }

@@ -61,7 +61,7 @@ pub fn run(a: BenchMdArgs) -> anyhow::Result<()> {
             a.steps,
             native,
             lammps,
-            if ratio.is_nan() { "LAMMPS not timed".to_string() } else { crate::commands::bench::speed_words(ratio) }
+            crate::commands::bench::speed_words(ratio)
         );
         csv.push_str(&format!("{},{},{},{:.6e},{:.6e},{:.4}\n", path.display(), model.n_vertices(), a.steps, native, lammps, ratio));
     }
