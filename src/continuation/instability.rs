@@ -7,8 +7,11 @@
 //! the branch; where `hi` has no state of the branch (past a fold there is
 //! none at all), lambda_min's fall on the stable side extrapolated to zero
 //! ([`end_estimate`]: like the square root of the distance at a fold,
-//! linearly at a crossing); bisection otherwise (lambda_min jumps where a
-//! contact enters or leaves the WCA cutoff: [`bracket_rule`]).
+//! linearly at a crossing); bisection otherwise. lambda_min jumps where a
+//! pair enters or leaves the WCA cutoff: where it does not fall towards
+//! zero on the stable side, the trials go beside the places between `lo`
+//! and a saddle `hi` where pairs cross the cutoff ([`super::contacts`],
+//! [`beside_crossing`]) before any regula falsi ([`bracket_rule`]).
 //! A verdict at `hi` that may only say the step was long (no state near the
 //! prediction) is tried again from every nearer `lo`: a branch that goes on
 //! through `hi` was only curved, and a different state found there on the
@@ -235,7 +238,7 @@ impl Falsi {
         self.j += 1;
         let (a, b) = match rule {
             Next::Interpolate(a, b) if a.is_finite() && b.is_finite() && a * b < 0.0 => (a, b),
-            Next::Aim(aim) if aim > h_lo && aim < h_hi => {
+            Next::Aim(aim) | Next::Beside(aim) if aim > h_lo && aim < h_hi => {
                 let radius = aim_radius;
                 let toward = (half - aim).signum();
                 let h = if (aim - half).abs() <= radius { aim } else { half - toward * radius };
@@ -260,11 +263,20 @@ pub enum Next {
     Interpolate(f64, f64),
     /// A model's estimate of the end, put past it.
     Aim(f64),
+    /// Beside a place where pairs cross the WCA cutoff ([`beside_crossing`]).
+    Beside(f64),
 }
 
 /// The next trial's rule of a bracket with `lo` (`h_lo`, stable) and `hi`
 /// (`h_hi`), to close to `tol`:
 ///
+/// - `hi` a saddle of the branch (`on_branch`) where lambda_min does not
+///   fall towards zero on the stable side ([`falls_to_zero`]: a jump, not a
+///   crossing) and pairs leave the WCA cutoff between `lo` and `hi`
+///   (`crossings`, called only then: the controls where they do, sorted;
+///   [`super::contacts`]): lambda_min jumps there, and no line through its
+///   values at the ends models it; the trial beside one of them
+///   ([`beside_crossing`]).
 /// - `hi` a saddle of the branch (`on_branch`; `lo` and `hi` their values of
 ///   [`Candidate::falsi_lambda`]): regula falsi on lambda_min shifted by the
 ///   saddle tolerance, since a state is a saddle only below
@@ -280,10 +292,19 @@ pub enum Next {
 ///   short of it; `overshot` such trials in a row having landed past the end
 ///   since `lo` last moved, the estimate of a fold (lambda^2 linear, the
 ///   lowest of the estimates), then bisection. An estimate outside the
-///   bracket is no model of it: bisection.
-pub fn bracket_rule(lambdas: &[(f64, f64)], h_lo: f64, lo: f64, h_hi: f64, hi: f64, on_branch: bool, tol: f64, overshot: usize) -> Next {
+///   bracket is no model of it: bisection. Where a pair leaves the WCA
+///   cutoff ahead of `lo` (along its tangent) with a jump that alone takes
+///   lambda_min below zero (`crossings`: the first such), the end is no
+///   farther: the trial beside it, unless the estimate is nearer.
+#[allow(clippy::too_many_arguments)]
+pub fn bracket_rule(lambdas: &[(f64, f64)], h_lo: f64, lo: f64, h_hi: f64, hi: f64, on_branch: bool, crossings: &mut dyn FnMut() -> Vec<f64>, tol: f64, overshot: usize) -> Next {
     const S: f64 = crate::stability::SADDLE_TOLERANCE;
     if on_branch {
+        if !falls_to_zero(lambdas, h_hi) {
+            if let Some(h) = beside_crossing(&crossings(), h_lo, h_hi, tol) {
+                return Next::Beside(h);
+            }
+        }
         return Next::Interpolate(lo + S, hi + S);
     }
     let estimate = match overshot {
@@ -291,10 +312,32 @@ pub fn bracket_rule(lambdas: &[(f64, f64)], h_lo: f64, lo: f64, h_hi: f64, hi: f
         1 => end_estimate(lambdas, false),
         _ => None,
     };
-    match estimate.filter(|&e| e > h_lo && e < h_hi) {
-        Some(e) => Next::Aim((e + 0.5 * tol).min(h_hi - 0.5 * tol)),
-        None => Next::Bisect,
+    // (a pair leaving the cutoff whose jump alone takes lambda_min below
+    // zero bounds the end: beside it, unless the fall's estimate is nearer)
+    let bound = crossings().first().copied();
+    match (estimate.filter(|&e| e > h_lo && e < h_hi), bound) {
+        (Some(e), Some(b)) if b < e => beside_crossing(&[b], h_lo, h_hi, tol).map_or(Next::Bisect, Next::Beside),
+        (Some(e), _) => Next::Aim((e + 0.5 * tol).min(h_hi - 0.5 * tol)),
+        (None, Some(b)) => beside_crossing(&[b], h_lo, h_hi, tol).map_or(Next::Bisect, Next::Beside),
+        (None, None) => Next::Bisect,
     }
+}
+
+/// The trial beside the middle one of `crossings` (sorted, inside the
+/// bracket `(h_lo, h_hi)` that closes to `tol`), a quarter of `tol` from it:
+/// on `hi`'s side, or on `lo`'s where it lies within half a tolerance of
+/// `hi`. Either the jump is at that crossing, and the trial beside it on
+/// the other side closes the bracket, or the bracket loses the crossings
+/// on one side of it (bisection on the crossings, where there are many).
+/// None without a crossing with room beside it.
+pub fn beside_crossing(crossings: &[f64], h_lo: f64, h_hi: f64, tol: f64) -> Option<f64> {
+    let eps = 0.25 * tol;
+    let beside: Vec<f64> = crossings
+        .iter()
+        .map(|&b| if h_hi - b < 2.0 * eps { b - eps } else { b + eps })
+        .filter(|&h| h > h_lo + 0.5 * eps && h < h_hi - 0.5 * eps)
+        .collect();
+    beside.get(beside.len() / 2).copied()
 }
 
 /// Where lambda_min along a branch reaches zero, from its last three known
@@ -347,6 +390,12 @@ fn power_fit(p: [(f64, f64); 3]) -> Option<f64> {
     }
     Some((0.5 * (lo + hi)).clamp(1.0, 2.0))
 }
+
+/// A crossing of the WCA cutoff inside a bracket is a place lambda_min may
+/// jump ([`Runner::crossings_between`]) where its jump of the lowest modes'
+/// Rayleigh quotient is at least this share of lambda_min's fall across the
+/// bracket.
+pub const CROSSING_SHARE: f64 = 0.1;
 
 /// A model's aim ([`Next::Aim`]) may stray farther from the midpoint than
 /// regula falsi's, by this many trials of budget: the bracket then takes at
@@ -500,11 +549,25 @@ impl Runner<'_> {
                 }
                 falsi.retarget(fails[0].h - lo.h, t);
                 let on_branch = fails[0].c.verdict == Verdict::Unstable;
-                let rule = bracket_rule(&lambdas, lo.h, falsi.lo, fails[0].h, falsi.hi, on_branch, t, overshot);
+                let mut crossings = Vec::new();
+                let rule = {
+                    let (hi, values) = (&fails[0], (falsi.lo, falsi.hi));
+                    let mut find = || {
+                        crossings = self.crossings_between(&lo, hi.h, &hi.c, values, t);
+                        crossings.clone()
+                    };
+                    bracket_rule(&lambdas, lo.h, falsi.lo, hi.h, falsi.hi, on_branch, &mut find, t, overshot)
+                };
                 let h = falsi.next_by(lo.h, fails[0].h, rule);
-                if let Next::Aim(aim) = rule {
-                    let projected = if h == aim { String::new() } else { format!(", projected to h = {h:.6e}") };
-                    self.out.log(&format!("  the end extrapolated from lambda_min's fall on the stable side: aimed at h = {aim:.6e}{projected}"));
+                let projected = |aim: f64| if h == aim { String::new() } else { format!(", projected to h = {h:.6e}") };
+                match rule {
+                    Next::Aim(aim) => self.out.log(&format!("  the end extrapolated from lambda_min's fall on the stable side: aimed at h = {aim:.6e}{}", projected(aim))),
+                    Next::Beside(aim) => self.out.log(&format!(
+                        "  pairs leave the WCA cutoff inside the bracket at {} places (lambda_min may jump there): the trial beside one, at h = {aim:.6e}{}",
+                        crossings.len(),
+                        projected(aim)
+                    )),
+                    _ => {}
                 }
                 let c = self.trial(&lo, h);
                 trials += 1;
@@ -544,6 +607,35 @@ impl Runner<'_> {
         let hi = fails.remove(0);
         let tolerance = relative(&hi.c, hi.h, &lambdas);
         Located::End(lo_cand, hi.c, Search { trials, lambdas, h_hi: hi.h, tolerance, tangent: self.state.tangent.clone() })
+    }
+
+    /// Where pairs leave the WCA cutoff between the bracket's `lo` and its
+    /// far end `hi` (at `h_hi`; pairs entering it cannot lower lambda_min:
+    /// [`super::contacts::Crossing::leaves`]), as controls inside the
+    /// bracket, merged within a quarter of `tol`. `hi` a saddle of the
+    /// branch: those between the two states whose jump of their lowest
+    /// modes' Rayleigh quotients is at least [`CROSSING_SHARE`] of lambda_min's
+    /// fall between them (`values`, at `lo` and `hi`: a pair where the
+    /// critical mode does not move cannot make it cross; where the fall is
+    /// unknown, every one). No state of the branch at `hi`: the first pair
+    /// to leave ahead of `lo` along its tangent whose jump of `lo`'s lowest
+    /// mode's Rayleigh quotient is at least lambda_min at `lo`, so that it
+    /// alone takes lambda_min below zero (the Rayleigh quotient bounds it
+    /// from above).
+    fn crossings_between(&self, lo: &Anchor, h_hi: f64, hi: &Candidate, values: (f64, f64), tol: f64) -> Vec<f64> {
+        use super::contacts::{ahead, crossings, Side};
+        // (under arclength control the tangent is dx/dz, not per unit of h)
+        let per_h = self.spec.control != Control::Arclength;
+        let along = self.state.direction;
+        let a = Side { h: lo.h, x: &lo.x, tangent: lo.tangent.as_deref().filter(|_| per_h), along, mode: lo.mode.as_deref() };
+        let found: Vec<_> = if hi.verdict == Verdict::Unstable {
+            let b = Side { h: h_hi, x: &hi.x, tangent: hi.tangent.as_deref().filter(|_| per_h), along, mode: hi.mode() };
+            let fall = values.0 - values.1;
+            crossings(&self.model.terms, &a, &b, 0.25 * tol).into_iter().filter(|c| c.leaves && !(c.jump < CROSSING_SHARE * fall)).collect()
+        } else {
+            ahead(&self.model.terms, &a, h_hi, 0.25 * tol).into_iter().filter(|c| c.jump >= values.0).take(1).collect()
+        };
+        found.into_iter().filter(|c| c.h > lo.h && c.h < h_hi).map(|c| c.h).collect()
     }
 
     /// The row before the current point on its branch, as (h, lambda_min)
@@ -1319,7 +1411,7 @@ impl Runner<'_> {
 
 #[cfg(test)]
 mod tests {
-    use super::{bracket_rule, end_estimate, Falsi, Next, Search};
+    use super::{beside_crossing, bracket_rule, end_estimate, Falsi, Next, Search};
 
     /// Trials the rule takes to close a bracket of [0, 1] on `f` to `tol`.
     fn closes(f: impl Fn(f64) -> f64, tol: f64) -> (usize, f64, f64) {
@@ -1371,7 +1463,7 @@ mod tests {
         let mut falsi = Falsi::new(lambda(0.0), f64::NAN, 1.0, tol);
         let (mut trials, mut overshot) = (0, 0);
         while hi - lo > tol && trials < 100 {
-            let rule = bracket_rule(&lambdas, lo, falsi.lo, hi, f64::NAN, false, tol, overshot);
+            let rule = bracket_rule(&lambdas, lo, falsi.lo, hi, f64::NAN, false, &mut Vec::new, tol, overshot);
             let m = falsi.next_by(lo, hi, rule);
             trials += 1;
             if m < end {
@@ -1415,13 +1507,86 @@ mod tests {
         // estimate beyond hi: bisection
         assert_eq!(end_estimate(&[(-0.1, 3e-6), (0.0, 1e-6), (0.1, 2e-6)], true), None);
         assert_eq!(end_estimate(&[(-0.1, 3e-6), (0.0, 1e-6), (0.1, f64::NAN)], true), None);
-        assert_eq!(bracket_rule(&[(0.0, 3e-6), (0.05, 2e-6), (0.1, 1e-6)], 0.1, 1e-6, 0.11, f64::NAN, false, 1e-3, 0), Next::Bisect);
+        assert_eq!(bracket_rule(&[(0.0, 3e-6), (0.05, 2e-6), (0.1, 1e-6)], 0.1, 1e-6, 0.11, f64::NAN, false, &mut Vec::new, 1e-3, 0), Next::Bisect);
         // a fold: exact from any three points
         let e = end_estimate(&[(0.0, fold(0.6)), (0.1, fold(0.5)), (0.3, fold(0.3))], true).unwrap();
         assert!((e - 0.6).abs() < 1e-12, "{e}");
         // a stable lo inside the saddle tolerance interpolates against a saddle hi
-        let Next::Interpolate(a, b) = bracket_rule(&[], 0.0, -4.4e-9, 1.0, -4.8e-7, true, 1e-3, 0) else { panic!() };
+        let Next::Interpolate(a, b) = bracket_rule(&[], 0.0, -4.4e-9, 1.0, -4.8e-7, true, &mut Vec::new, 1e-3, 0) else { panic!() };
         assert!(a > 0.0 && b < 0.0);
+    }
+
+    /// Trials a bracket of [0, 1] whose far end is a saddle of the branch
+    /// takes to close to `tol` where lambda_min jumps from +1e-3 to -5e-4 at
+    /// `jump`, one of the places `at` where pairs cross the cutoff, each
+    /// estimated off by `err` times the bracket's width squared (the linear
+    /// interpolation between its ends), with and without those places.
+    fn closes_at_a_jump(at: &[f64], jump: f64, err: f64, tol: f64, aware: bool) -> (usize, f64, f64) {
+        // (on the stable side lambda_min rises a little towards the jump)
+        let lambda = |h: f64| if h < jump { 1e-3 * (1.0 + 0.1 * h) } else { -5e-4 };
+        let (mut lo, mut hi) = (0.0, 1.0);
+        let mut lambdas = vec![(-0.5, lambda(-0.5)), (0.0, lambda(0.0))];
+        let mut falsi = Falsi::new(lambda(lo), lambda(hi), 1.0, tol);
+        let mut trials = 0;
+        while hi - lo > tol && trials < 100 {
+            let w = hi - lo;
+            let mut crossings = || at.iter().map(|b| b + err * w * w).filter(|&b| aware && b > lo && b < hi).collect();
+            let rule = bracket_rule(&lambdas, lo, falsi.lo, hi, falsi.hi, true, &mut crossings, tol, 0);
+            let m = falsi.next_by(lo, hi, rule);
+            trials += 1;
+            if lambda(m) > 0.0 {
+                (lo, falsi.lo) = (m, lambda(m));
+                lambdas.push((m, lambda(m)));
+            } else {
+                (hi, falsi.hi) = (m, lambda(m));
+            }
+        }
+        (trials, lo, hi)
+    }
+
+    #[test]
+    fn a_jump_where_pairs_cross_the_cutoff_closes_beside_the_crossing() {
+        let tol = 1e-3;
+        let at = [0.13, 0.37, 0.52, 0.81, 0.9];
+        let (mut blind_all, mut aware_all) = (Vec::new(), Vec::new());
+        for &jump in &at {
+            for err in [0.0, 1e-4, -1e-4] {
+                let (blind, lo, hi) = closes_at_a_jump(&at, jump, err, tol, false);
+                assert!(lo <= jump && jump <= hi && hi - lo <= tol);
+                let (aware, lo, hi) = closes_at_a_jump(&at, jump, err, tol, true);
+                assert!(lo <= jump && jump <= hi && hi - lo <= tol, "{jump} {err}: [{lo}, {hi}]");
+                blind_all.push(blind);
+                aware_all.push(aware);
+            }
+        }
+        // regula falsi on the two values: about bisection's 10 trials;
+        // beside the crossings: bisection on five of them and two trials
+        let (blind, aware): (usize, usize) = (blind_all.iter().sum(), aware_all.iter().sum());
+        assert!(aware_all.iter().all(|&n| n <= 6) && 2 * aware <= blind, "{aware_all:?} against {blind_all:?}");
+        // the trial beside the middle crossing, on hi's side, or on lo's
+        // where hi is within half a tolerance of it; none without room
+        let near = |got: Option<f64>, want: f64| got.is_some_and(|h| (h - want).abs() < 1e-12);
+        assert!(near(beside_crossing(&[0.2, 0.5, 0.7], 0.0, 1.0, 0.04), 0.51));
+        assert!(near(beside_crossing(&[0.99], 0.0, 1.0, 0.04), 0.98));
+        assert!(near(beside_crossing(&[0.001], 0.0, 1.0, 0.04), 0.011));
+        assert_eq!(beside_crossing(&[], 0.0, 1.0, 0.04), None);
+        assert_eq!(beside_crossing(&[0.5], 0.49, 0.51, 0.04), None);
+        // lambda_min falling towards zero on the stable side: a crossing,
+        // regula falsi on it, whatever pairs cross the cutoff (they are not
+        // even looked for)
+        let mut looked = false;
+        let falling = [(-0.2, 3e-6), (0.0, 1e-6)];
+        let rule = bracket_rule(&falling, 0.0, 1e-6, 1.0, -2e-6, true, &mut || { looked = true; vec![0.5] }, 1e-3, 0);
+        assert!(matches!(rule, Next::Interpolate(..)) && !looked, "{rule:?}");
+        // no state of the branch at hi: a pair leaving ahead of lo bounds
+        // the end; the fall's estimate, where nearer, goes first
+        let flat = [(-0.2, 1e-3), (0.0, 1e-3)];
+        let Next::Beside(h) = bracket_rule(&flat, 0.0, 1e-3, 1.0, f64::NAN, false, &mut || vec![0.3], 0.04, 0) else { panic!() };
+        assert!((h - 0.31).abs() < 1e-12, "{h}");
+        let fold = |x: f64| 1e-3 * (0.6 - x).max(0.0).sqrt();
+        let falling = [(-0.2, fold(-0.2)), (-0.1, fold(-0.1)), (0.0, fold(0.0))];
+        assert!(matches!(bracket_rule(&falling, 0.0, fold(0.0), 1.0, f64::NAN, false, &mut || vec![0.8], 0.04, 0), Next::Aim(_)));
+        assert!(matches!(bracket_rule(&falling, 0.0, fold(0.0), 1.0, f64::NAN, false, &mut || vec![0.3], 0.04, 0), Next::Beside(_)));
     }
 
     fn search(lambdas: &[(f64, f64)], h_hi: f64) -> Search {

@@ -4,7 +4,8 @@
 //! classifies and leaves the ends of branches; [`hysteresis`] finds the
 //! Maxwell point of coexisting branches; [`solve`] computes one equilibrium
 //! per control (force, displacement, or the [`arclength`] corrector);
-//! [`azimuthal`] measures how far a shape is from axisymmetric; [`events`]
+//! [`azimuthal`] measures how far a shape is from axisymmetric; [`contacts`]
+//! where pairs cross the WCA cutoff between two states (lambda_min jumps there); [`events`]
 //! finds events in the accepted rows ([`curve`]); [`output`] writes files
 //! and progress; [`plots`] draws the curve; [`pitchfork`] predicts the
 //! first step of a branch born at a pitchfork and [`parabola`] the steps
@@ -12,6 +13,7 @@
 //! evaluations since the last checkpoint for a resumed run to replay.
 pub mod arclength;
 pub mod azimuthal;
+pub mod contacts;
 pub mod curve;
 pub mod events;
 pub mod hysteresis;

@@ -3,7 +3,7 @@
 //! `R_h` in the plane `z = 0`). The ring never moves, so its cell grid is
 //! built once.
 use super::parallel;
-use super::{push_block, BlockSink, Term, TermKind};
+use super::{push_block, BlockSink, PairAt, Term, TermKind};
 use crate::geometry::radial::{PairDerivs, Wca};
 use crate::geometry::vec3::at;
 use crate::neighbor::cells::CellGrid;
@@ -67,6 +67,27 @@ impl HoleRing {
 }
 
 impl Term for HoleRing {
+    fn contacts(&self, x: &[f64], out: &mut Vec<u64>) {
+        for i in 0..x.len() / 3 {
+            let p = at(x, i);
+            if (0..3).any(|a| !(p[a] > self.lo[a] && p[a] < self.hi[a])) {
+                continue;
+            }
+            self.grid.for_each_near(p, |k| {
+                let q = at(&self.flat, k);
+                let d = [p[0] - q[0], p[1] - q[1], p[2] - q[2]];
+                if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < self.wca.rc2 {
+                    out.push(((i as u64) << 32) | k as u64);
+                }
+            });
+        }
+    }
+    fn contact_pair(&self, x: &[f64], key: u64, t: Option<&[f64]>, v: Option<&[f64]>) -> PairAt {
+        let i = (key >> 32) as usize;
+        let (p, q) = (at(x, i), at(&self.flat, (key & 0xffff_ffff) as usize));
+        // the ring does not move
+        PairAt::of([p[0] - q[0], p[1] - q[1], p[2] - q[2]], self.wca.rc2, self.wca.cutoff_curvature(), |w| at(w, i), t, v)
+    }
     fn kind(&self) -> TermKind {
         TermKind::Hole
     }

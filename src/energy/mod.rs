@@ -94,6 +94,50 @@ pub trait Term: Send + Sync {
     fn advance(&self, _x: &[f64], _d: &[f64], _fraction: f64) -> f64 {
         1.0
     }
+    /// Pair terms with a cutoff (WCA): the pairs within the cutoff at `x`,
+    /// each as a key unique within the term, appended to `out`. Where a pair
+    /// enters or leaves the cutoff the Hessian jumps (WCA's curvature at its
+    /// cutoff is `72 epsilon / rc^2`, zero beyond):
+    /// [`crate::continuation::contacts`].
+    fn contacts(&self, _x: &[f64], _out: &mut Vec<u64>) {}
+    /// The pair `key` of [`Term::contacts`] at `x`, its motion along the
+    /// field `t` and its weight for the field `v` ([`PairAt`]); NaN for
+    /// terms without pairs.
+    fn contact_pair(&self, _x: &[f64], _key: u64, _t: Option<&[f64]>, _v: Option<&[f64]>) -> PairAt {
+        PairAt { gap: f64::NAN, rate: f64::NAN, jump: f64::NAN }
+    }
+}
+
+/// A pair of a cutoff term at a state ([`Term::contact_pair`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PairAt {
+    /// Squared distance less the squared cutoff (negative within it).
+    pub gap: f64,
+    /// Its rate along a motion `t` of the sheet (NaN without one).
+    pub rate: f64,
+    /// The jump of the Rayleigh quotient of a unit field `v` where the pair
+    /// crosses the cutoff: the curvature there times the square of `v`'s
+    /// relative motion along the pair's axis (NaN without one).
+    pub jump: f64,
+}
+
+impl PairAt {
+    /// The pair whose separation is `d` (sheet minus partner) and whose
+    /// relative motions along `t` and `v` are given by `rel`, for a
+    /// potential of curvature `curvature` at its cutoff `rc2` (squared).
+    pub fn of(d: [f64; 3], rc2: f64, curvature: f64, rel: impl Fn(&[f64]) -> [f64; 3], t: Option<&[f64]>, v: Option<&[f64]>) -> PairAt {
+        let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+        let dot = |w: &[f64]| {
+            let m = rel(w);
+            m[0] * d[0] + m[1] * d[1] + m[2] * d[2]
+        };
+        let rate = t.map_or(f64::NAN, |t| 2.0 * dot(t));
+        let jump = v.map_or(f64::NAN, |v| {
+            let along = dot(v);
+            curvature * along * along / r2
+        });
+        PairAt { gap: r2 - rc2, rate, jump }
+    }
 }
 
 /// Appends a 3x3 block at vertex pair `(a, b)`.

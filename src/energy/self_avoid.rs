@@ -6,7 +6,7 @@
 //! evaluation first checks the rebuild rule and rebuilds when needed, so a
 //! caller can never evaluate with a stale list.
 use super::parallel;
-use super::{push_block, BlockSink, Term, TermKind};
+use super::{push_block, BlockSink, PairAt, Term, TermKind};
 use crate::csr::Csr;
 use crate::geometry::radial::Wca;
 use crate::geometry::vec3::at;
@@ -77,6 +77,36 @@ impl SelfAvoid {
 }
 
 impl Term for SelfAvoid {
+    fn contacts(&self, x: &[f64], out: &mut Vec<u64>) {
+        let within = |list: &VerletList, out: &mut Vec<u64>| {
+            for i in 0..x.len() / 3 {
+                for &j in list.neighbors.row(i) {
+                    if i < j && Self::sep(x, i, j).1 < self.wca.rc2 {
+                        out.push(((i as u64) << 32) | j as u64);
+                    }
+                }
+            }
+        };
+        // the term's own list where it serves `x`, else one of its own: the
+        // list the evaluations use (and when it is rebuilt) stays as it was
+        let list = self.list.read().expect("neighbour list lock");
+        if list.is_stale(x) {
+            let mut own = VerletList::new(list.cutoff, list.skin);
+            drop(list);
+            own.build(x, &self.excluded);
+            within(&own, out);
+        } else {
+            within(&list, out);
+        }
+    }
+    fn contact_pair(&self, x: &[f64], key: u64, t: Option<&[f64]>, v: Option<&[f64]>) -> PairAt {
+        let (i, j) = ((key >> 32) as usize, (key & 0xffff_ffff) as usize);
+        let rel = |w: &[f64]| {
+            let (a, b) = (at(w, i), at(w, j));
+            [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+        };
+        PairAt::of(Self::sep(x, i, j).0, self.wca.rc2, self.wca.cutoff_curvature(), rel, t, v)
+    }
     fn refresh(&self, x: &[f64]) {
         self.list.write().expect("neighbour list lock").build(x, &self.excluded);
     }

@@ -65,6 +65,13 @@ impl Wca {
         Wca { epsilon, sigma, rc, rc2: rc * rc, shift: 4.0 * epsilon * (sr6 * sr6 - sr6) }
     }
 
+    /// The second derivative in r just inside the cutoff, `72 eps / rc^2`
+    /// (zero beyond it: the Hessian jumps where a pair crosses the cutoff).
+    pub fn cutoff_curvature(&self) -> f64 {
+        let s6 = (self.sigma / self.rc).powi(6);
+        4.0 * self.epsilon * (156.0 * s6 * s6 - 42.0 * s6) / self.rc2
+    }
+
     /// Energy and derivatives at squared distance `r2`; `None` beyond the cutoff.
     #[inline(always)]
     pub fn eval(&self, r2: f64) -> Option<PairDerivs> {
