@@ -191,23 +191,28 @@ fn the_dcone_branch_is_traced_back_to_its_end_and_its_maxwell_point() {
     // the run went on forward from the fold to max_z
     let last = s.rows.last().unwrap();
     assert!(last.z >= 2.0 - 1e-9 && last.bend > last.stretch, "{last:?}");
-    // at the Maxwell point the energies of the two branches are equal: the
-    // energy of each from its nearest row (below or above), plus the work of
-    // the force from there (dE/dz = F, F linear between the rows; from the
-    // row below only, the stretched branch's rows 0.29 sigma apart put its
-    // energy 0.8 % high)
+    // at the reported Maxwell point the energies of the two branches, read
+    // from the rows, are equal: the energy of each from its rows below and
+    // above, interpolated by the cubic that has their energies and, as dE/dz
+    // = F, their forces (exact to fourth order, the interpolant
+    // `hysteresis::maxwell` crosses; from the nearest row and the work of a
+    // force linear between the rows instead, the stretched branch's rows
+    // 0.34 sigma apart put its energy 0.5 % high, against a tolerance of
+    // 0.5 %, and the check passed or failed with the rows the folded branch
+    // happened to have)
     let e_at = |branch: &dyn Fn(&str) -> bool, z: f64| {
         let pts: Vec<_> = s.rows.iter().filter(|r| branch(&r.branch)).map(|r| (r.z, r.total, r.force)).collect();
-        let below = pts.iter().filter(|p| p.0 <= z).max_by(|a, b| a.0.total_cmp(&b.0)).unwrap();
-        let above = pts.iter().filter(|p| p.0 >= z).min_by(|a, b| a.0.total_cmp(&b.0)).unwrap();
-        let f_z = below.2 + (above.2 - below.2) * (z - below.0) / (above.0 - below.0).max(1e-300);
-        let near = if z - below.0 <= above.0 - z { below } else { above };
-        near.1 + 0.5 * (near.2 + f_z) * (z - near.0)
+        let (z0, e0, f0) = *pts.iter().filter(|p| p.0 <= z).max_by(|a, b| a.0.total_cmp(&b.0)).unwrap();
+        let (z1, e1, f1) = *pts.iter().filter(|p| p.0 >= z).min_by(|a, b| a.0.total_cmp(&b.0)).unwrap();
+        let h = (z1 - z0).max(1e-300);
+        let t = (z - z0) / h;
+        let (t2, t3) = (t * t, t * t * t);
+        (2.0 * t3 - 3.0 * t2 + 1.0) * e0 + (t3 - 2.0 * t2 + t) * h * f0 + (3.0 * t2 - 2.0 * t3) * e1 + (t3 - t2) * h * f1
     };
     let stretched = e_at(&|b: &str| b != "dcone" && !b.starts_with("dcone_back"), maxwell.z);
     let folded = e_at(&|b: &str| b.starts_with("dcone_back"), maxwell.z);
     eprintln!("energies at the Maxwell point: {stretched} vs {folded}");
-    assert!(rel(stretched, folded) < 5e-3, "energies at the Maxwell point: {stretched} vs {folded}");
+    assert!(rel(stretched, folded) < 1e-6, "energies at the Maxwell point: {stretched} vs {folded}");
 }
 
 #[test]

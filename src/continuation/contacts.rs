@@ -9,7 +9,7 @@
 //! 2.858 sigma is four ring contacts leaving the cutoff at once, lambda_min
 //! +1.7e-3 on one side and -4.8e-4 on the other, and the bracket crept to
 //! it in 11 trials ([`super::instability::bracket_rule`] now aims beside
-//! the crossings instead).
+//! the crossings instead, in 6).
 //!
 //! A crossing's place on the branch is the pair's squared distance
 //! extrapolated to the cutoff along the branch's tangent from the nearer of
@@ -23,28 +23,29 @@
 //! where the critical mode does not move cannot make it cross.
 use crate::energy::{PairAt, Term};
 
-/// Where pairs cross the cutoff between two states of a branch.
+/// A place where pairs leave the cutoff.
+///
+/// Only pairs leaving it can end a stable branch with a jump: a pair
+/// entering adds `phi''(rc) r r^T / r^2`, a positive semidefinite step, to
+/// the Hessian (WCA's slope is zero at its cutoff), and no eigenvalue falls
+/// there.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Crossing {
-    /// The control, interpolated.
+    /// The control, `h` of [`Side`] (extrapolated along a tangent, or
+    /// interpolated).
     pub h: f64,
     /// The jump of the modes' Rayleigh quotient (the larger of the two
     /// states'; summed over the pairs merged into this crossing).
     pub jump: f64,
     /// Pairs merged into it.
     pub pairs: usize,
-    /// The pairs leave the cutoff from the first state to the second (else
-    /// they enter it). A pair entering adds `phi''(rc) r r^T / r^2`, a
-    /// positive semidefinite step, to the Hessian (WCA's slope is zero at
-    /// its cutoff): no eigenvalue falls there, so only pairs leaving can
-    /// end a stable branch with a jump.
-    pub leaves: bool,
 }
 
-/// A state of a branch as [`crossings`] reads it: where it is along the
-/// bracket (`h`), its coordinates, and where they are known the branch's
-/// tangent there (dx per unit of the control: `along` tangents per unit of
-/// `h`, -1 where the run traces a branch back) and the lowest mode.
+/// A state of a branch as [`leaving_between`] reads it: where it is along
+/// the bracket (`h`), its coordinates, and where they are known the
+/// branch's tangent there and the lowest mode. The tangent is dx per unit
+/// of the control, and `dx/dh = along * tangent` (`along` -1 where the run
+/// traces a branch back).
 pub struct Side<'a> {
     pub h: f64,
     pub x: &'a [f64],
@@ -60,11 +61,14 @@ impl Side<'_> {
     }
 }
 
-/// Every pair of `terms` within the cutoff at one of `a`, `b` and beyond it
-/// at the other, as crossings in the control between them, sorted, those
-/// within `merge` of each other that leave (or enter) merged (a symmetric
-/// sheet's pairs cross in groups).
-pub fn crossings(terms: &[Box<dyn Term>], a: &Side, b: &Side, merge: f64) -> Vec<Crossing> {
+/// Every pair of `terms` within the cutoff at `a` and beyond it at `b`, as
+/// crossings in the control between them, sorted, those within `merge` of
+/// each other merged (a symmetric sheet's pairs cross in groups). Each is
+/// placed from the state it lies nearer to by the linear interpolation of
+/// its squared distance, along that state's tangent; linearly where there
+/// is no tangent or the extrapolation strays more than half the bracket
+/// from the interpolation (near a fold the tangent grows without bound).
+pub fn leaving_between(terms: &[Box<dyn Term>], a: &Side, b: &Side, merge: f64) -> Vec<Crossing> {
     let mut found: Vec<Crossing> = Vec::new();
     for t in terms {
         let (mut ka, mut kb) = (Vec::new(), Vec::new());
@@ -72,32 +76,29 @@ pub fn crossings(terms: &[Box<dyn Term>], a: &Side, b: &Side, merge: f64) -> Vec
         t.contacts(b.x, &mut kb);
         ka.sort_unstable();
         kb.sort_unstable();
-        for key in symmetric_difference(&ka, &kb) {
+        for key in only_in_first(&ka, &kb) {
             let (pa, pb) = (t.contact_pair(a.x, key, a.tangent, a.mode), t.contact_pair(b.x, key, b.tangent, b.mode));
-            if !(pa.gap * pb.gap <= 0.0) || pa.gap == pb.gap {
+            // (inside at a, beyond at b: the gaps differ in sign)
+            if !(pa.gap < 0.0 && pb.gap >= 0.0) {
                 continue;
             }
-            let between = |h: f64| h.is_finite() && h > a.h.min(b.h) && h < a.h.max(b.h);
-            let (ea, eb) = (a.extrapolated(&pa), b.extrapolated(&pb));
-            let h = match (between(ea), between(eb)) {
-                (true, true) if (ea - a.h).abs() <= (eb - b.h).abs() => ea,
-                (_, true) => eb,
-                (true, false) => ea,
-                // (a pair moving away from the cutoff along both tangents)
-                _ => a.h + (b.h - a.h) * pa.gap / (pa.gap - pb.gap),
-            };
+            let linear = a.h + (b.h - a.h) * pa.gap / (pa.gap - pb.gap);
+            let (near, p) = if (linear - a.h).abs() <= (b.h - linear).abs() { (a, &pa) } else { (b, &pb) };
+            let newton = near.extrapolated(p);
+            let h = if (newton - linear).abs() <= 0.5 * (b.h - a.h).abs() { newton } else { linear };
             let jump = [pa.jump, pb.jump].into_iter().filter(|j| j.is_finite()).fold(0.0, f64::max);
-            found.push(Crossing { h, jump, pairs: 1, leaves: pa.gap < 0.0 });
+            found.push(Crossing { h, jump, pairs: 1 });
         }
     }
     merged(found, merge)
 }
 
 /// Where the pairs of `terms` within the cutoff at `a` leave it along `a`'s
-/// tangent before the control `until`: the one-sided form of [`crossings`],
-/// where no state of the branch is known beyond `a` (a bracket whose far
-/// end departed from the branch). Empty without a tangent.
-pub fn ahead(terms: &[Box<dyn Term>], a: &Side, until: f64, merge: f64) -> Vec<Crossing> {
+/// tangent before the control `until` (beyond `a.h`): the one-sided form
+/// of [`leaving_between`], where no state of the branch is known beyond
+/// `a` (a bracket whose far end departed from the branch). Empty without a
+/// tangent.
+pub fn leaving_ahead(terms: &[Box<dyn Term>], a: &Side, until: f64, merge: f64) -> Vec<Crossing> {
     let mut found: Vec<Crossing> = Vec::new();
     if a.tangent.is_some() {
         for t in terms {
@@ -107,7 +108,7 @@ pub fn ahead(terms: &[Box<dyn Term>], a: &Side, until: f64, merge: f64) -> Vec<C
                 let p = t.contact_pair(a.x, key, a.tangent, a.mode);
                 let h = a.extrapolated(&p);
                 if a.along * p.rate > 0.0 && h > a.h && h < until {
-                    found.push(Crossing { h, jump: if p.jump.is_finite() { p.jump } else { 0.0 }, pairs: 1, leaves: true });
+                    found.push(Crossing { h, jump: if p.jump.is_finite() { p.jump } else { 0.0 }, pairs: 1 });
                 }
             }
         }
@@ -115,14 +116,13 @@ pub fn ahead(terms: &[Box<dyn Term>], a: &Side, until: f64, merge: f64) -> Vec<C
     merged(found, merge)
 }
 
-/// `found` sorted, those within `merge` of each other that leave (or
-/// enter) merged.
+/// `found` sorted, those within `merge` of each other merged.
 fn merged(mut found: Vec<Crossing>, merge: f64) -> Vec<Crossing> {
     found.sort_by(|p, q| p.h.total_cmp(&q.h));
     let mut merged: Vec<Crossing> = Vec::new();
     for c in found {
         match merged.last_mut() {
-            Some(m) if c.h - m.h <= merge && m.leaves == c.leaves => {
+            Some(m) if c.h - m.h <= merge => {
                 m.h = (m.h * m.pairs as f64 + c.h) / (m.pairs + 1) as f64;
                 m.jump += c.jump;
                 m.pairs += 1;
@@ -133,35 +133,18 @@ fn merged(mut found: Vec<Crossing>, merge: f64) -> Vec<Crossing> {
     merged
 }
 
-/// The keys in exactly one of two sorted lists.
-fn symmetric_difference(a: &[u64], b: &[u64]) -> Vec<u64> {
-    let (mut i, mut j, mut out) = (0, 0, Vec::new());
-    while i < a.len() || j < b.len() {
-        match (a.get(i), b.get(j)) {
-            (Some(x), Some(y)) if x == y => {
-                i += 1;
+/// The keys of the sorted list `a` not in the sorted list `b`.
+fn only_in_first(a: &[u64], b: &[u64]) -> Vec<u64> {
+    let mut j = 0;
+    a.iter()
+        .filter(|&&k| {
+            while j < b.len() && b[j] < k {
                 j += 1;
             }
-            (Some(x), Some(y)) if x < y => {
-                out.push(*x);
-                i += 1;
-            }
-            (Some(_), Some(y)) => {
-                out.push(*y);
-                j += 1;
-            }
-            (Some(x), None) => {
-                out.push(*x);
-                i += 1;
-            }
-            (None, Some(y)) => {
-                out.push(*y);
-                j += 1;
-            }
-            (None, None) => break,
-        }
-    }
-    out
+            !(j < b.len() && b[j] == k)
+        })
+        .copied()
+        .collect()
 }
 
 #[cfg(test)]
@@ -170,10 +153,10 @@ mod tests {
     use crate::energy::hole::HoleRing;
 
     #[test]
-    fn symmetric_difference_of_sorted_keys() {
-        assert_eq!(symmetric_difference(&[1, 3, 5, 7], &[3, 4, 7, 9]), vec![1, 4, 5, 9]);
-        assert_eq!(symmetric_difference(&[], &[2]), vec![2]);
-        assert!(symmetric_difference(&[2, 8], &[2, 8]).is_empty());
+    fn keys_only_in_the_first_sorted_list() {
+        assert_eq!(only_in_first(&[1, 3, 5, 7], &[3, 4, 7, 9]), vec![1, 5]);
+        assert_eq!(only_in_first(&[2], &[]), vec![2]);
+        assert!(only_in_first(&[], &[2]).is_empty() && only_in_first(&[2, 8], &[2, 8]).is_empty());
     }
 
     /// One sheet vertex moving straight away from a ring vertex along x,
@@ -197,7 +180,7 @@ mod tests {
             let tt = t.then_some(&tangent[..]);
             let a = Side { h: ha, x: &xa, tangent: tt, along: 1.0, mode: modes.map(|m| m.0) };
             let b = Side { h: hb, x: &xb, tangent: tt, along: 1.0, mode: modes.map(|m| m.1) };
-            crossings(&ring, &a, &b, 1e-6)
+            leaving_between(&ring, &a, &b, 1e-6)
         };
         let linear = found(0.0, 1.0, false, Some((&along, &across)));
         assert_eq!(linear.len(), 1);
@@ -205,11 +188,9 @@ mod tests {
         assert!((linear[0].h - h).abs() < 1e-12, "{} against {h}", linear[0].h);
         let curvature = 72.0 / (rc * rc);
         assert!((linear[0].jump - curvature).abs() < 1e-9 * curvature, "{}", linear[0].jump);
-        assert!(linear[0].leaves);
-        // the same pair seen from the far state enters the cutoff
-        let back = found(1.0, 0.0, false, None);
-        assert!(!back[0].leaves && (back[0].h - h).abs() < 1e-12);
-        // from h = 1 (the nearer: 0.41 to go against 0.62 from h = 0)
+        // the same pair seen from the far state enters the cutoff: none
+        assert!(found(1.0, 0.0, false, None).is_empty());
+        // from h = 1 (the nearer: 0.48 of the bracket to go, linearly)
         let newton = found(0.0, 1.0, true, None);
         assert!((newton[0].h - (1.0 - (1.69 - rc * rc) / 1.04)).abs() < 1e-12 && (newton[0].h - exact).abs() < 0.04, "{}", newton[0].h);
         assert_eq!(newton[0].jump, 0.0, "no mode: no weight");
@@ -223,9 +204,9 @@ mod tests {
         // closing in (the path reversed)
         let x0 = [0.9, 0.0, 0.0];
         let reversed = [-0.4, 0.0, 0.0];
-        let from = |t: Option<&[f64]>, sign: f64, until: f64| ahead(&ring, &Side { h: 0.0, x: &x0, tangent: t, along: sign, mode: Some(&along) }, until, 1e-6);
+        let from = |t: Option<&[f64]>, sign: f64, until: f64| leaving_ahead(&ring, &Side { h: 0.0, x: &x0, tangent: t, along: sign, mode: Some(&along) }, until, 1e-6);
         let one = from(Some(&tangent), 1.0, 1.0);
-        assert!(one.len() == 1 && one[0].leaves && (one[0].h - (rc * rc - 0.81) / 0.72).abs() < 1e-12 && (one[0].jump - curvature).abs() < 1e-9 * curvature, "{one:?}");
+        assert!(one.len() == 1 && (one[0].h - (rc * rc - 0.81) / 0.72).abs() < 1e-12 && (one[0].jump - curvature).abs() < 1e-9 * curvature, "{one:?}");
         assert!(from(Some(&tangent), 1.0, 0.6).is_empty() && from(None, 1.0, 1.0).is_empty() && from(Some(&reversed), 1.0, 1.0).is_empty());
         // traced back (h against the control), the reversed tangent leaves
         assert_eq!(from(Some(&reversed), -1.0, 1.0), one);

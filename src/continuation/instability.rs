@@ -316,7 +316,7 @@ pub fn bracket_rule(lambdas: &[(f64, f64)], h_lo: f64, lo: f64, h_hi: f64, hi: f
     // zero bounds the end: beside it, unless the fall's estimate is nearer)
     let bound = crossings().first().copied();
     match (estimate.filter(|&e| e > h_lo && e < h_hi), bound) {
-        (Some(e), Some(b)) if b < e => beside_crossing(&[b], h_lo, h_hi, tol).map_or(Next::Bisect, Next::Beside),
+        (Some(e), Some(b)) if b < e => beside_crossing(&[b], h_lo, h_hi, tol).map_or(Next::Aim((e + 0.5 * tol).min(h_hi - 0.5 * tol)), Next::Beside),
         (Some(e), _) => Next::Aim((e + 0.5 * tol).min(h_hi - 0.5 * tol)),
         (None, Some(b)) => beside_crossing(&[b], h_lo, h_hi, tol).map_or(Next::Bisect, Next::Beside),
         (None, None) => Next::Bisect,
@@ -397,7 +397,8 @@ fn power_fit(p: [(f64, f64); 3]) -> Option<f64> {
 /// bracket.
 pub const CROSSING_SHARE: f64 = 0.1;
 
-/// A model's aim ([`Next::Aim`]) may stray farther from the midpoint than
+/// A model's aim ([`Next::Aim`], and a trial beside a crossing of the WCA
+/// cutoff, [`Next::Beside`]) may stray farther from the midpoint than
 /// regula falsi's, by this many trials of budget: the bracket then takes at
 /// most two trials more than bisection, not one (its estimates far from the end, from points far
 /// apart, are poor, and would use up the slack the close ones need: on a
@@ -562,9 +563,13 @@ impl Runner<'_> {
                 let projected = |aim: f64| if h == aim { String::new() } else { format!(", projected to h = {h:.6e}") };
                 match rule {
                     Next::Aim(aim) => self.out.log(&format!("  the end extrapolated from lambda_min's fall on the stable side: aimed at h = {aim:.6e}{}", projected(aim))),
-                    Next::Beside(aim) => self.out.log(&format!(
-                        "  pairs leave the WCA cutoff inside the bracket at {} places (lambda_min may jump there): the trial beside one, at h = {aim:.6e}{}",
+                    Next::Beside(aim) if on_branch => self.out.log(&format!(
+                        "  pairs leave the WCA cutoff between lo and hi at {} places (lambda_min may jump there): the trial beside one, at h = {aim:.6e}{}",
                         crossings.len(),
+                        projected(aim)
+                    )),
+                    Next::Beside(aim) => self.out.log(&format!(
+                        "  a pair leaves the WCA cutoff ahead of lo whose jump alone takes lambda_min below zero: the trial beside it, at h = {aim:.6e}{}",
                         projected(aim)
                     )),
                     _ => {}
@@ -611,7 +616,7 @@ impl Runner<'_> {
 
     /// Where pairs leave the WCA cutoff between the bracket's `lo` and its
     /// far end `hi` (at `h_hi`; pairs entering it cannot lower lambda_min:
-    /// [`super::contacts::Crossing::leaves`]), as controls inside the
+    /// [`super::contacts::Crossing`]), as controls inside the
     /// bracket, merged within a quarter of `tol`. `hi` a saddle of the
     /// branch: those between the two states whose jump of their lowest
     /// modes' Rayleigh quotients is at least [`CROSSING_SHARE`] of lambda_min's
@@ -621,9 +626,10 @@ impl Runner<'_> {
     /// to leave ahead of `lo` along its tangent whose jump of `lo`'s lowest
     /// mode's Rayleigh quotient is at least lambda_min at `lo`, so that it
     /// alone takes lambda_min below zero (the Rayleigh quotient bounds it
-    /// from above).
+    /// from above). Without a converged lambda_min at `lo`, or its mode,
+    /// none.
     fn crossings_between(&self, lo: &Anchor, h_hi: f64, hi: &Candidate, values: (f64, f64), tol: f64) -> Vec<f64> {
-        use super::contacts::{ahead, crossings, Side};
+        use super::contacts::{leaving_ahead, leaving_between, Side};
         // (under arclength control the tangent is dx/dz, not per unit of h)
         let per_h = self.spec.control != Control::Arclength;
         let along = self.state.direction;
@@ -631,9 +637,9 @@ impl Runner<'_> {
         let found: Vec<_> = if hi.verdict == Verdict::Unstable {
             let b = Side { h: h_hi, x: &hi.x, tangent: hi.tangent.as_deref().filter(|_| per_h), along, mode: hi.mode() };
             let fall = values.0 - values.1;
-            crossings(&self.model.terms, &a, &b, 0.25 * tol).into_iter().filter(|c| c.leaves && !(c.jump < CROSSING_SHARE * fall)).collect()
+            leaving_between(&self.model.terms, &a, &b, 0.25 * tol).into_iter().filter(|c| !(c.jump < CROSSING_SHARE * fall)).collect()
         } else {
-            ahead(&self.model.terms, &a, h_hi, 0.25 * tol).into_iter().filter(|c| c.jump >= values.0).take(1).collect()
+            leaving_ahead(&self.model.terms, &a, h_hi, 0.25 * tol).into_iter().filter(|c| c.jump >= values.0).take(1).collect()
         };
         found.into_iter().filter(|c| c.h > lo.h && c.h < h_hi).map(|c| c.h).collect()
     }

@@ -36,10 +36,10 @@ impl HoleRing {
         HoleRing { wca, points, flat, grid, lo, hi }
     }
 
-    /// Calls `f(d, derivs)` for every ring vertex within the cutoff of `p`,
-    /// `d = p - ring vertex`.
+    /// Calls `f(k, d, derivs)` for every ring vertex `k` within the cutoff
+    /// of `p`, `d = p - ring vertex`.
     #[inline]
-    fn contacts(&self, p: [f64; 3], mut f: impl FnMut([f64; 3], PairDerivs)) {
+    fn for_each_contact(&self, p: [f64; 3], mut f: impl FnMut(usize, [f64; 3], PairDerivs)) {
         if (0..3).any(|a| !(p[a] > self.lo[a] && p[a] < self.hi[a])) {
             return;
         }
@@ -47,7 +47,7 @@ impl HoleRing {
             let q = at(&self.flat, k);
             let d = [p[0] - q[0], p[1] - q[1], p[2] - q[2]];
             if let Some(pd) = self.wca.eval(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) {
-                f(d, pd);
+                f(k, d, pd);
             }
         });
     }
@@ -69,17 +69,7 @@ impl HoleRing {
 impl Term for HoleRing {
     fn contacts(&self, x: &[f64], out: &mut Vec<u64>) {
         for i in 0..x.len() / 3 {
-            let p = at(x, i);
-            if (0..3).any(|a| !(p[a] > self.lo[a] && p[a] < self.hi[a])) {
-                continue;
-            }
-            self.grid.for_each_near(p, |k| {
-                let q = at(&self.flat, k);
-                let d = [p[0] - q[0], p[1] - q[1], p[2] - q[2]];
-                if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < self.wca.rc2 {
-                    out.push(((i as u64) << 32) | k as u64);
-                }
-            });
+            self.for_each_contact(at(x, i), |k, _, _| out.push(((i as u64) << 32) | k as u64));
         }
     }
     fn contact_pair(&self, x: &[f64], key: u64, t: Option<&[f64]>, v: Option<&[f64]>) -> PairAt {
@@ -99,14 +89,14 @@ impl Term for HoleRing {
     fn energy(&self, x: &[f64]) -> f64 {
         parallel::sum(x.len() / 3, |i| {
             let mut e = 0.0;
-            self.contacts(at(x, i), |_, p| e += p.e);
+            self.for_each_contact(at(x, i), |_, _, p| e += p.e);
             e
         })
     }
 
     fn vertex_energies(&self, x: &[f64], out: &mut [f64]) {
         for (i, o) in out.iter_mut().enumerate() {
-            self.contacts(at(x, i), |_, p| *o += p.e);
+            self.for_each_contact(at(x, i), |_, _, p| *o += p.e);
         }
     }
 
@@ -114,7 +104,7 @@ impl Term for HoleRing {
         parallel::per_vertex(grad, |i| {
             let mut e = 0.0;
             let mut g = [0.0; 3];
-            self.contacts(at(x, i), |d, p| {
+            self.for_each_contact(at(x, i), |_, d, p| {
                 e += p.e;
                 for a in 0..3 {
                     g[a] += p.d1 * d[a];
@@ -128,7 +118,7 @@ impl Term for HoleRing {
         parallel::per_vertex_add(out, |i| {
             let mut o = [0.0; 3];
             let vi = at(v, i);
-            self.contacts(at(x, i), |d, p| {
+            self.for_each_contact(at(x, i), |_, d, p| {
                 let hv = p.block_times(d, vi);
                 for a in 0..3 {
                     o[a] += hv[a];
@@ -142,7 +132,7 @@ impl Term for HoleRing {
         parallel::blocks(x.len() / 3, out, |i, out| {
             let mut m = [[0.0; 3]; 3];
             let mut any = false;
-            self.contacts(at(x, i), |d, p| {
+            self.for_each_contact(at(x, i), |_, d, p| {
                 let b = p.block(d);
                 for r in 0..3 {
                     for c in 0..3 {
