@@ -314,12 +314,11 @@ pub fn bracket_rule(lambdas: &[(f64, f64)], h_lo: f64, lo: f64, h_hi: f64, hi: f
     };
     // (a pair leaving the cutoff whose jump alone takes lambda_min below
     // zero bounds the end: beside it, unless the fall's estimate is nearer)
-    let bound = crossings().first().copied();
-    match (estimate.filter(|&e| e > h_lo && e < h_hi), bound) {
-        (Some(e), Some(b)) if b < e => beside_crossing(&[b], h_lo, h_hi, tol).map_or(Next::Aim((e + 0.5 * tol).min(h_hi - 0.5 * tol)), Next::Beside),
-        (Some(e), _) => Next::Aim((e + 0.5 * tol).min(h_hi - 0.5 * tol)),
-        (None, Some(b)) => beside_crossing(&[b], h_lo, h_hi, tol).map_or(Next::Bisect, Next::Beside),
-        (None, None) => Next::Bisect,
+    let estimate = estimate.filter(|&e| e > h_lo && e < h_hi);
+    let aim = estimate.map_or(Next::Bisect, |e| Next::Aim((e + 0.5 * tol).min(h_hi - 0.5 * tol)));
+    match crossings().first() {
+        Some(&b) if estimate.is_none_or(|e| b < e) => beside_crossing(&[b], h_lo, h_hi, tol).map_or(aim, Next::Beside),
+        _ => aim,
     }
 }
 
@@ -550,12 +549,14 @@ impl Runner<'_> {
                 }
                 falsi.retarget(fails[0].h - lo.h, t);
                 let on_branch = fails[0].c.verdict == Verdict::Unstable;
-                let mut crossings = Vec::new();
+                // (how many crossings the rule saw, for the log)
+                let mut seen = 0;
                 let rule = {
                     let (hi, values) = (&fails[0], (falsi.lo, falsi.hi));
                     let mut find = || {
-                        crossings = self.crossings_between(&lo, hi.h, &hi.c, values, t);
-                        crossings.clone()
+                        let found = self.crossings_between(&lo, hi.h, &hi.c, values, t);
+                        seen = found.len();
+                        found
                     };
                     bracket_rule(&lambdas, lo.h, falsi.lo, hi.h, falsi.hi, on_branch, &mut find, t, overshot)
                 };
@@ -565,7 +566,7 @@ impl Runner<'_> {
                     Next::Aim(aim) => self.out.log(&format!("  the end extrapolated from lambda_min's fall on the stable side: aimed at h = {aim:.6e}{}", projected(aim))),
                     Next::Beside(aim) if on_branch => self.out.log(&format!(
                         "  pairs leave the WCA cutoff between lo and hi at {} places (lambda_min may jump there): the trial beside one, at h = {aim:.6e}{}",
-                        crossings.len(),
+                        seen,
                         projected(aim)
                     )),
                     Next::Beside(aim) => self.out.log(&format!(

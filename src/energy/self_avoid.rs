@@ -52,20 +52,21 @@ impl SelfAvoid {
     /// (number of list builds, pairs in the list, pairs within the cutoff) at `x`.
     pub fn stats(&self, x: &[f64]) -> (usize, usize, usize) {
         self.with_list(x, |list| {
-            let within = parallel::sum(x.len() / 3, |i| {
-                let p = at(x, i);
-                list.neighbors
-                    .row(i)
-                    .iter()
-                    .filter(|&&j| {
-                        let q = at(x, j);
-                        let d = [p[0] - q[0], p[1] - q[1], p[2] - q[2]];
-                        d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < self.wca.rc2
-                    })
-                    .count() as f64
-            });
-            (list.builds, list.n_pairs(), (within / 2.0) as usize)
+            let mut within = 0;
+            self.for_each_within(list, x, |_, _| within += 1);
+            (list.builds, list.n_pairs(), within)
         })
+    }
+
+    /// Calls `f(i, j)` for every pair `i < j` of `list` within the cutoff at `x`.
+    fn for_each_within(&self, list: &VerletList, x: &[f64], mut f: impl FnMut(usize, usize)) {
+        for i in 0..x.len() / 3 {
+            for &j in list.neighbors.row(i) {
+                if i < j && Self::sep(x, i, j).1 < self.wca.rc2 {
+                    f(i, j);
+                }
+            }
+        }
     }
 
     #[inline(always)]
@@ -78,15 +79,7 @@ impl SelfAvoid {
 
 impl Term for SelfAvoid {
     fn contacts(&self, x: &[f64], out: &mut Vec<u64>) {
-        let within = |list: &VerletList, out: &mut Vec<u64>| {
-            for i in 0..x.len() / 3 {
-                for &j in list.neighbors.row(i) {
-                    if i < j && Self::sep(x, i, j).1 < self.wca.rc2 {
-                        out.push(((i as u64) << 32) | j as u64);
-                    }
-                }
-            }
-        };
+        let key = |i: usize, j: usize| ((i as u64) << 32) | j as u64;
         // the term's own list where it serves `x`, else one of its own: the
         // list the evaluations use (and when it is rebuilt) stays as it was
         let list = self.list.read().expect("neighbour list lock");
@@ -94,9 +87,9 @@ impl Term for SelfAvoid {
             let mut own = VerletList::new(list.cutoff, list.skin);
             drop(list);
             own.build(x, &self.excluded);
-            within(&own, out);
+            self.for_each_within(&own, x, |i, j| out.push(key(i, j)));
         } else {
-            within(&list, out);
+            self.for_each_within(&list, x, |i, j| out.push(key(i, j)));
         }
     }
     fn contact_pair(&self, x: &[f64], key: u64, t: Option<&[f64]>, v: Option<&[f64]>) -> PairAt {
